@@ -1,0 +1,122 @@
+// Buffer: creation (memory-type choice, mapping, device address), wrapping, moves.
+#include "sonovox/gpu/buffer.h"
+
+#include <string>
+#include <utility>
+
+#include "sonovox/gpu/context.h"
+#include "vk_util.h"
+
+namespace sonovox::gpu {
+namespace {
+
+std::string describe(const BufferDesc& desc) {
+  std::string s = desc.debug_name != nullptr ? std::string("'") + desc.debug_name + "', " : std::string();
+  s += std::to_string(desc.size) + " bytes, ";
+  s += desc.memory == MemoryKind::HostVisible ? "host-visible" : "device-local";
+  return s;
+}
+
+}  // namespace
+
+Result<Buffer> Buffer::create(const Context& ctx, const BufferDesc& desc) {
+  if (desc.size == 0) return fail(ErrorCode::InvalidArgument, "Buffer::create: size is 0 (", describe(desc), ")");
+  const uint64_t max_alloc = ctx.limits().max_memory_allocation_size;
+  if (max_alloc != 0 && desc.size > max_alloc) {
+    return fail(ErrorCode::OutOfMemory, "Buffer::create: ", describe(desc), " exceeds the device's ",
+                "maxMemoryAllocationSize of ", max_alloc, " bytes");
+  }
+  if (desc.device_address && !ctx.features().buffer_device_address) {
+    return fail(ErrorCode::Unsupported, "Buffer::create: a device address was requested (", describe(desc),
+                ") but bufferDeviceAddress is not enabled on '", ctx.info().name, "'");
+  }
+  const VkDevice device = ctx.device();
+  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  info.size = desc.size;
+  info.usage = desc.usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+               (desc.device_address ? VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT : 0);
+  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+
+  // Build the result as we go: its destructor frees what was made if a later step fails.
+  Buffer buf;
+  buf.s_.device = device;
+  buf.s_.size = desc.size;
+  buf.s_.usage = info.usage;
+  buf.s_.kind = desc.memory;
+  SVX_VK_TRY(vkCreateBuffer(device, &info, nullptr, &buf.s_.buffer), "vkCreateBuffer (" + describe(desc) + ")");
+
+  VkMemoryRequirements req{};
+  vkGetBufferMemoryRequirements(device, buf.s_.buffer, &req);
+  const bool host = desc.memory == MemoryKind::HostVisible;
+  const VkMemoryPropertyFlags required =
+      host ? (VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)
+           : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+  // Host buffers mostly serve readback: cached memory makes the CPU reads fast.
+  const VkMemoryPropertyFlags preferred = host ? VK_MEMORY_PROPERTY_HOST_CACHED_BIT : 0;
+  uint32_t type = find_memory_type(ctx.memory_properties(), req.memoryTypeBits, required, preferred);
+  if (type == UINT32_MAX && !host) {
+    type = find_memory_type(ctx.memory_properties(), req.memoryTypeBits, 0, 0);  // no device-local type: any
+  }
+  if (type == UINT32_MAX) {
+    return fail(ErrorCode::Unsupported, "Buffer::create: '", ctx.info().name, "' has no memory type for ",
+                describe(desc), " (memoryTypeBits 0x", std::hex, req.memoryTypeBits, ")");
+  }
+
+  VkMemoryAllocateFlagsInfo flags{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_FLAGS_INFO};
+  flags.flags = VK_MEMORY_ALLOCATE_DEVICE_ADDRESS_BIT;
+  VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  alloc.pNext = desc.device_address ? &flags : nullptr;
+  alloc.allocationSize = req.size;
+  alloc.memoryTypeIndex = type;
+  SVX_VK_TRY(vkAllocateMemory(device, &alloc, nullptr, &buf.s_.memory), "vkAllocateMemory (" + describe(desc) + ")");
+  SVX_VK_TRY(vkBindBufferMemory(device, buf.s_.buffer, buf.s_.memory, 0), "vkBindBufferMemory");
+  if (host) {
+    SVX_VK_TRY(vkMapMemory(device, buf.s_.memory, 0, VK_WHOLE_SIZE, 0, &buf.s_.mapped),
+               "vkMapMemory (" + describe(desc) + ")");
+  }
+  if (desc.device_address) {
+    VkBufferDeviceAddressInfo addr{VK_STRUCTURE_TYPE_BUFFER_DEVICE_ADDRESS_INFO};
+    addr.buffer = buf.s_.buffer;
+    buf.s_.address = vkGetBufferDeviceAddress(device, &addr);
+  }
+  ctx.set_debug_name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(buf.s_.buffer), desc.debug_name);
+  ctx.set_debug_name(VK_OBJECT_TYPE_DEVICE_MEMORY, reinterpret_cast<uint64_t>(buf.s_.memory), desc.debug_name);
+  return buf;
+}
+
+Buffer Buffer::wrap(VkDevice device, VkBuffer buffer, VkDeviceMemory memory, VkDeviceSize size,
+                    VkBufferUsageFlags usage, MemoryKind kind, void* mapped, VkDeviceAddress address,
+                    Ownership ownership) {
+  Buffer b;
+  b.s_ = State{device, buffer, memory, size, usage, kind, mapped, address, ownership};
+  return b;
+}
+
+Buffer::Buffer(Buffer&& other) noexcept : s_(std::exchange(other.s_, State{})) {}
+
+Buffer& Buffer::operator=(Buffer&& other) noexcept {
+  if (this != &other) {
+    destroy();
+    s_ = std::exchange(other.s_, State{});
+  }
+  return *this;
+}
+
+Buffer::~Buffer() { destroy(); }
+
+void Buffer::destroy() {
+  if (s_.ownership == Ownership::Owned && s_.device != VK_NULL_HANDLE) {
+    // vkFreeMemory unmaps implicitly.
+    if (s_.buffer != VK_NULL_HANDLE) vkDestroyBuffer(s_.device, s_.buffer, nullptr);
+    if (s_.memory != VK_NULL_HANDLE) vkFreeMemory(s_.device, s_.memory, nullptr);
+  }
+  s_ = State{};
+}
+
+Buffer::Released Buffer::release() {
+  Released r{s_.buffer, s_.memory};
+  s_ = State{};
+  return r;
+}
+
+}  // namespace sonovox::gpu

@@ -1,0 +1,91 @@
+#pragma once
+// Buffer: a VkBuffer with its own VkDeviceMemory. Move-only; destroys both unless borrowed.
+//
+//   auto buf = Buffer::create(ctx, {.size = n * 4, .usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT});
+//
+// Every buffer also gets TRANSFER_SRC | TRANSFER_DST usage so upload()/readback() work on it.
+// One allocation per buffer: fine for the tens of buffers a scan needs, not for thousands.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include <vulkan/vulkan.h>
+
+#include "sonovox/gpu/ownership.h"
+#include "sonovox/result.h"
+
+namespace sonovox::gpu {
+
+class Context;
+
+enum class MemoryKind {
+  DeviceLocal,  // fastest for the GPU; the host reaches it only through upload()/readback() (staging copy)
+  HostVisible,  // HOST_VISIBLE | HOST_COHERENT, persistently mapped: mapped() is valid, no flushes needed
+};
+
+struct BufferDesc {
+  VkDeviceSize size = 0;  // bytes, > 0; any size (no multiple-of-4 rule)
+  VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+  MemoryKind memory = MemoryKind::DeviceLocal;
+  bool device_address = false;  // adds SHADER_DEVICE_ADDRESS usage; needs features().buffer_device_address
+  const char* debug_name = nullptr;
+};
+
+class Buffer {
+ public:
+  static Result<Buffer> create(const Context& ctx, const BufferDesc& desc);
+  // Adopts (Owned) or uses (Borrowed) existing handles. `memory` may be VK_NULL_HANDLE for a borrowed
+  // buffer; `mapped` is the host pointer of a host-visible buffer (nullptr otherwise).
+  static Buffer wrap(VkDevice device, VkBuffer buffer, VkDeviceMemory memory, VkDeviceSize size,
+                     VkBufferUsageFlags usage, MemoryKind kind, void* mapped = nullptr,
+                     VkDeviceAddress address = 0, Ownership ownership = Ownership::Borrowed);
+
+  Buffer() = default;
+  Buffer(Buffer&& other) noexcept;
+  Buffer& operator=(Buffer&& other) noexcept;
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+  ~Buffer();
+
+  struct Released {
+    VkBuffer buffer;
+    VkDeviceMemory memory;
+  };
+  // Gives up the handles without destroying them (the caller destroys them); leaves this empty.
+  Released release();
+
+  explicit operator bool() const { return s_.buffer != VK_NULL_HANDLE; }
+  VkBuffer handle() const { return s_.buffer; }
+  VkDeviceMemory memory() const { return s_.memory; }
+  VkDeviceSize size() const { return s_.size; }
+  VkBufferUsageFlags usage() const { return s_.usage; }
+  MemoryKind memory_kind() const { return s_.kind; }
+  bool host_visible() const { return s_.mapped != nullptr; }
+  bool owned() const { return s_.ownership == Ownership::Owned; }
+  void* mapped() const { return s_.mapped; }          // nullptr unless MemoryKind::HostVisible
+  VkDeviceAddress device_address() const { return s_.address; }  // 0 unless requested
+
+  // The mapped memory as `T`s (size() / sizeof(T) of them). Precondition: host_visible().
+  template <class T>
+  std::span<T> mapped_span() const {
+    SVX_CHECK(s_.mapped != nullptr, "mapped_span() on a buffer that is not host-visible");
+    return {static_cast<T*>(s_.mapped), static_cast<size_t>(s_.size / sizeof(T))};
+  }
+
+ private:
+  struct State {
+    VkDevice device = VK_NULL_HANDLE;
+    VkBuffer buffer = VK_NULL_HANDLE;
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    VkDeviceSize size = 0;
+    VkBufferUsageFlags usage = 0;
+    MemoryKind kind = MemoryKind::DeviceLocal;
+    void* mapped = nullptr;
+    VkDeviceAddress address = 0;
+    Ownership ownership = Ownership::Owned;
+  };
+  void destroy();
+  State s_;
+};
+
+}  // namespace sonovox::gpu

@@ -1,0 +1,87 @@
+#pragma once
+// CommandPool, Fence and the barriers compute work needs. For the common "record, submit, wait" case use
+// Context::submit_and_wait(record) instead; these are for work that overlaps the CPU.
+//
+//   auto pool = CommandPool::create(ctx);           auto fence = Fence::create(ctx);
+//   auto cmd = pool->allocate();                     begin(*cmd); ...record...; end(*cmd);
+//   submit(ctx, *cmd, *fence);  ...CPU work...       fence->wait();
+#include <chrono>
+#include <cstdint>
+
+#include <vulkan/vulkan.h>
+
+#include "sonovox/gpu/ownership.h"
+#include "sonovox/result.h"
+
+namespace sonovox::gpu {
+
+class Context;
+
+class CommandPool {
+ public:
+  // A pool on the context's queue family. `transient`: buffers are short-lived (one-shot submits).
+  static Result<CommandPool> create(const Context& ctx, bool transient = true);
+  static CommandPool wrap(VkDevice device, VkCommandPool pool, Ownership ownership = Ownership::Borrowed);
+
+  CommandPool() = default;
+  CommandPool(CommandPool&& other) noexcept;
+  CommandPool& operator=(CommandPool&& other) noexcept;
+  CommandPool(const CommandPool&) = delete;
+  CommandPool& operator=(const CommandPool&) = delete;
+  ~CommandPool();  // frees its command buffers; they must not be pending on the GPU
+
+  VkCommandPool release();
+  explicit operator bool() const { return pool_ != VK_NULL_HANDLE; }
+  VkCommandPool handle() const { return pool_; }
+
+  Result<VkCommandBuffer> allocate();  // a primary command buffer, individually resettable
+  void free(VkCommandBuffer cmd);
+  Status reset();                      // resets every buffer of the pool
+
+ private:
+  void destroy();
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkCommandPool pool_ = VK_NULL_HANDLE;
+  Ownership ownership_ = Ownership::Owned;
+};
+
+class Fence {
+ public:
+  static Result<Fence> create(const Context& ctx, bool signaled = false);
+  static Fence wrap(VkDevice device, VkFence fence, Ownership ownership = Ownership::Borrowed);
+
+  Fence() = default;
+  Fence(Fence&& other) noexcept;
+  Fence& operator=(Fence&& other) noexcept;
+  Fence(const Fence&) = delete;
+  Fence& operator=(const Fence&) = delete;
+  ~Fence();
+
+  VkFence release();
+  explicit operator bool() const { return fence_ != VK_NULL_HANDLE; }
+  VkFence handle() const { return fence_; }
+
+  // Ok once signaled; an Internal error mentioning the timeout when it expires, DeviceLost on loss.
+  Status wait(std::chrono::nanoseconds timeout = std::chrono::seconds(120)) const;
+  Result<bool> signaled() const;
+  Status reset();
+
+ private:
+  void destroy();
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkFence fence_ = VK_NULL_HANDLE;
+  Ownership ownership_ = Ownership::Owned;
+};
+
+// vkBeginCommandBuffer with ONE_TIME_SUBMIT / vkEndCommandBuffer.
+Status begin(VkCommandBuffer cmd);
+Status end(VkCommandBuffer cmd);
+// Submits one command buffer to the context's queue; `fence` (may be VK_NULL_HANDLE) signals at the end.
+Status submit(const Context& ctx, VkCommandBuffer cmd, VkFence fence);
+
+// Compute writes -> later compute reads/writes (a dependency between two dispatches).
+void compute_barrier(VkCommandBuffer cmd);
+// Every write -> every later access, host included. Heavy-handed, always correct.
+void full_barrier(VkCommandBuffer cmd);
+
+}  // namespace sonovox::gpu

@@ -1,0 +1,93 @@
+#pragma once
+// C++ view of shaders/sonovox_shared.h (the one file GLSL and C++ both include), with the static layout
+// check: every struct the shaders read is asserted to have its std430 size, member offsets and array
+// stride here, so a member added on one side only, or a vec4 after a lone uint, fails the build.
+//
+// std430 rules used: uint/int/float align 4; uvec4/ivec4/vec4 align 16, size 16; mat4 = 4 vec4 columns
+// (align 16, size 64); a struct aligns to its largest member; an array's stride is the element size
+// rounded up to the element's alignment. glm's vec4 aligns to 4 in C++, so a vec4 must sit at a
+// multiple of 16 explicitly (with padding uints) for the two layouts to agree.
+#include <cstddef>
+#include <type_traits>
+
+#include "sonovox_shared.h"
+
+namespace sonovox::gpu::shader {
+
+// Member `m` of `S` at std430 offset `off`.
+#define SVX_STD430_MEMBER(S, m, off) \
+  static_assert(offsetof(S, m) == (off), #S "::" #m " is not at std430 offset " #off)
+// `S` is `size` bytes and, aligned to `align`, packs into arrays without holes (std430 stride == size).
+#define SVX_STD430_STRUCT(S, size, align)                                                 \
+  static_assert(std::is_standard_layout_v<S> && std::is_trivially_copyable_v<S>,          \
+                #S " must be a plain struct to be shared with GLSL");                     \
+  static_assert(sizeof(S) == (size), #S " is not " #size " bytes as std430 lays it out"); \
+  static_assert(sizeof(S) % (align) == 0, #S " size is not a multiple of its std430 alignment")
+
+static_assert(sizeof(uint) == 4 && sizeof(uvec4) == 16 && sizeof(ivec4) == 16 && sizeof(vec4) == 16 &&
+                  sizeof(mat4) == 64,
+              "glm types do not have the std430 sizes the shared structs assume");
+
+SVX_STD430_STRUCT(NanoSamplePush, 16, 4);
+SVX_STD430_MEMBER(NanoSamplePush, dispatch, 0);
+
+SVX_STD430_STRUCT(DispatchBase, 16, 4);
+SVX_STD430_MEMBER(DispatchBase, base, 0);
+SVX_STD430_MEMBER(DispatchBase, count, 4);
+SVX_STD430_MEMBER(DispatchBase, pad0, 8);
+SVX_STD430_MEMBER(DispatchBase, pad1, 12);
+
+SVX_STD430_STRUCT(TestFillPush, 32, 4);
+SVX_STD430_MEMBER(TestFillPush, dispatch, 0);
+SVX_STD430_MEMBER(TestFillPush, seed, 16);
+SVX_STD430_MEMBER(TestFillPush, pad0, 20);
+SVX_STD430_MEMBER(TestFillPush, pad1, 24);
+SVX_STD430_MEMBER(TestFillPush, pad2, 28);
+
+SVX_STD430_STRUCT(TestSaxpyPush, 32, 4);
+SVX_STD430_MEMBER(TestSaxpyPush, dispatch, 0);
+SVX_STD430_MEMBER(TestSaxpyPush, scale, 16);
+SVX_STD430_MEMBER(TestSaxpyPush, bias, 20);
+SVX_STD430_MEMBER(TestSaxpyPush, pad0, 24);
+SVX_STD430_MEMBER(TestSaxpyPush, pad1, 28);
+
+// --- mesh ---
+SVX_STD430_STRUCT(McVertexGpu, 32, 4);
+SVX_STD430_MEMBER(McVertexGpu, nx, 12);
+SVX_STD430_MEMBER(McVertexGpu, layer, 24);
+SVX_STD430_STRUCT(McPush, 64, 16);
+SVX_STD430_MEMBER(McPush, dispatch, 0);
+SVX_STD430_MEMBER(McPush, skin, 16);
+SVX_STD430_MEMBER(McPush, first_block, 20);
+SVX_STD430_MEMBER(McPush, block_count, 24);
+SVX_STD430_MEMBER(McPush, vertex_offset, 32);
+SVX_STD430_MEMBER(McPush, triangle_offset, 36);
+SVX_STD430_MEMBER(McPush, origin_voxel, 48);
+static_assert(offsetof(McPush, dispatch) == 0);
+// --- end mesh ---
+
+// dispatch_1d() writes a DispatchBase at the start of the push block (push_offset 0): kernels keep it first.
+static_assert(offsetof(NanoSamplePush, dispatch) == 0 && offsetof(TestFillPush, dispatch) == 0 &&
+              offsetof(TestSaxpyPush, dispatch) == 0);
+
+// --- ultrasound ---------------------------------------------------------------------------------
+SVX_STD430_STRUCT(UsParams, 256, 16);
+SVX_STD430_MEMBER(UsParams, beam, 16);
+SVX_STD430_MEMBER(UsParams, tgc_db_hi, 96);
+SVX_STD430_MEMBER(UsParams, probe_type, 112);
+SVX_STD430_MEMBER(UsParams, pad1, 156);
+SVX_STD430_MEMBER(UsParams, radius_mm, 160);
+SVX_STD430_MEMBER(UsParams, image_v0_mm, 252);
+SVX_STD430_STRUCT(UsTissue, 32, 4);
+SVX_STD430_MEMBER(UsTissue, speckle_sigma, 16);
+SVX_STD430_STRUCT(UsSample, 32, 4);
+SVX_STD430_MEMBER(UsSample, scatter_re, 16);
+SVX_STD430_MEMBER(UsSample, label, 24);
+SVX_STD430_STRUCT(UsPush, 16, 4);
+static_assert(offsetof(UsPush, dispatch) == 0);
+SVX_STD430_STRUCT(UsTranslatePush, 32, 16);
+SVX_STD430_MEMBER(UsTranslatePush, offset_mm, 16);
+static_assert(offsetof(UsTranslatePush, dispatch) == 0);
+// --- end ultrasound -----------------------------------------------------------------------------
+
+}  // namespace sonovox::gpu::shader

@@ -1,0 +1,39 @@
+#pragma once
+// Marching cubes over the sparse label grid: the skin (body vs external air) or tissue surfaces (every
+// selected label in one pass). The corner values are the voxel centres' membership (1 inside, 0 outside)
+// and the iso-value 0.5, so each vertex sits at the middle of its cube edge. One vertex per intersected
+// cube edge and surface (an indexed, welded mesh), normals from the membership gradient.
+//
+// The 256-case table is generated from one face rule (on an ambiguous face the two inside corners are
+// kept apart) that both cubes sharing a face apply alike, so surfaces have no holes: the skin of a body
+// that does not touch the grid border is closed. Only the 8^3 blocks of the sparse tree that can
+// straddle the surface are visited. The CPU implementation is the reference of the GPU one.
+#include <string>
+#include <vector>
+
+#include "sonovox/mesh/surface_mesh.h"
+#include "sonovox/result.h"
+#include "sonovox/volume/label_volume.h"
+
+namespace sonovox {
+
+namespace gpu {
+class Context;
+}
+
+struct MarchingCubesDesc {
+  LayerSelection selection = LayerSelection::skin_only();
+};
+
+Result<MeshSet> marching_cubes_cpu(const LabelVolume& volume, const MarchingCubesDesc& desc);
+
+struct GpuMeshTiming {
+  double gpu_ms = 0.0;               // the GPU's own time (timestamps) for all stages
+  std::vector<std::pair<std::string, double>> stages_ms;  // per stage
+};
+
+// Same triangles as marching_cubes_cpu (up to order), computed in compute shaders.
+Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume, const MarchingCubesDesc& desc,
+                                   GpuMeshTiming* timing = nullptr);
+
+}  // namespace sonovox

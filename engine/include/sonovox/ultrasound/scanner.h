@@ -1,0 +1,110 @@
+#pragma once
+// Scanner: forms B-mode frames of a body on the GPU.
+//
+//   auto scanner = Scanner::create(ctx, body);            // uploads the NanoVDB labels + tissue table
+//   auto frame = scanner->scan(probe, placement);         // UltrasoundFrame: image, mask, labels, envelope
+//
+// Stages (one compute kernel each, GPU time of each in UltrasoundFrame::stages):
+//   points   posed-space sample points (line, physical sample, elevation sample)  us_points.comp
+//   mapping  posed -> rest point mapping, a pluggable PointMapping (identity by default)
+//   sample   label + acoustic properties + rest-space scatterers, elevation-averaged us_sample.comp
+//   line     along-line attenuation, reflection, transmission, time of flight    us_line.comp
+//   axial    axial PSF (Gaussian-modulated cosine, analytic form)                us_axial.comp
+//   lateral  lateral PSF, envelope detection, TGC, gain, log compression          us_lateral.comp
+//   scan_convert  polar -> Cartesian (bilinear), fan mask, label image             us_scan_convert.comp
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "sonovox/gpu/gpu.h"
+#include "sonovox/result.h"
+#include "sonovox/ultrasound/probe.h"
+#include "sonovox/volume/label_volume.h"
+
+namespace sonovox {
+
+// The per-sample posed -> rest mapping stage. It rewrites, on the GPU, `count` points of `points`
+// (std430 vec4: xyz posed-space mm, w unused) into rest-space mm. The rig's inverse skinning plugs in
+// here. record() is called inside the scanner's command buffer, after the points are written and before
+// they are read (the scanner puts the barriers); the buffer is the same object between calls until
+// its size changes.
+class PointMapping {
+ public:
+  virtual ~PointMapping() = default;
+  virtual const char* name() const = 0;
+  virtual Status record(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::Buffer& points, uint32_t count) = 0;
+};
+
+// Rest pose: posed space is rest space; records nothing.
+class IdentityMapping final : public PointMapping {
+ public:
+  const char* name() const override { return "identity"; }
+  Status record(gpu::Context&, VkCommandBuffer, const gpu::Buffer&, uint32_t) override { return ok_status(); }
+};
+
+// rest = posed - offset_mm: a rigidly moved body (the whole body shifted by offset_mm). A real GPU pass
+// (us_map_translate.comp); tests use it to check that speckle moves with the tissue.
+class TranslationMapping final : public PointMapping {
+ public:
+  static Result<std::unique_ptr<TranslationMapping>> create(gpu::Context& ctx);
+  ~TranslationMapping() override;
+  const char* name() const override { return "translation"; }
+  glm::dvec3 offset_mm{0.0};
+  Status record(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::Buffer& points, uint32_t count) override;
+
+ private:
+  TranslationMapping();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct StageTime {
+  std::string stage;
+  double gpu_ms = 0.0;
+};
+
+struct UltrasoundFrame {
+  uint32_t width = 0, height = 0;   // image
+  std::vector<uint8_t> image;       // B-mode, 8-bit gray, black outside the fan
+  std::vector<uint8_t> mask;        // 255 inside the fan, 0 outside
+  std::vector<uint8_t> labels;      // tissue gray value shown at each pixel, 0 outside the fan
+  uint32_t lines = 0, samples = 0;  // envelope shape
+  std::vector<float> envelope;      // detected envelope before log compression, lines x samples, row-major
+  std::vector<uint8_t> line_labels; // tissue at each (line, display sample), lines x samples
+  FanGeometry fan;
+  ProbeFrame frame;                 // where the probe was (after snapping)
+  std::vector<StageTime> stages;    // GPU milliseconds per stage
+  double total_gpu_ms() const;
+};
+
+struct ScanOptions {
+  bool read_envelope = true;        // copy the envelope and line labels back (the image always is)
+};
+
+class Scanner {
+ public:
+  // Uploads the body's NanoVDB label grid and its tissue table. The volume must outlive the scanner
+  // only for snap_to_skin (the GPU copy is the scanner's own).
+  static Result<Scanner> create(gpu::Context& ctx, const LabelVolume& body);
+  Scanner(Scanner&&) noexcept;
+  Scanner& operator=(Scanner&&) noexcept;
+  ~Scanner();
+
+  // The mapping stage (identity by default). The scanner keeps it alive.
+  void set_mapping(std::shared_ptr<PointMapping> mapping);
+  const PointMapping& mapping() const;
+
+  Result<UltrasoundFrame> scan(const ProbeDesc& probe, const ProbePlacement& placement,
+                               const ScanOptions& options = {});
+
+  struct Impl;
+
+ private:
+  explicit Scanner(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sonovox

@@ -1,0 +1,192 @@
+// sonovox scan BODY [--rig R --pose P --breath B --mapping M] --probe convex|linear|phased
+//               --at X,Y,Z --beam X,Y,Z --lateral X,Y,Z [--snap-to-skin] [--depth-mm D --frequency-mhz F
+//               --gain-db G --tgc v1,...,v8 --dynamic-range-db R --focal-depth-mm Z --lines N --samples M
+//               --seed S --image W,H] --out us.png [--labels labels.png] [--envelope env.f32] [--json]
+// Outputs are written all or nothing (write_frame).
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.h"
+#include "commands.h"
+#include "sonovox/gpu/gpu.h"
+#include "sonovox/ultrasound/frame_io.h"
+#include "sonovox/ultrasound/scanner.h"
+#include "sonovox/volume/body.h"
+
+namespace sonovox::cli {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: sonovox scan BODY --probe convex|linear|phased --at X,Y,Z --beam X,Y,Z --lateral X,Y,Z "
+    "[--snap-to-skin] [--depth-mm D --frequency-mhz F --gain-db G --tgc v1,...,v8 --dynamic-range-db R "
+    "--focal-depth-mm Z --lines N --samples M --seed S --image W,H] --out us.png [--labels labels.png] "
+    "[--envelope env.f32] [--json]";
+
+Result<uint32_t> parse_count(const std::string& option, const std::string& text) {
+  auto v = parse_number(option, text);
+  if (!v) return v.error();
+  if (*v < 0 || *v > 1e9 || std::floor(*v) != *v) {
+    return fail(ErrorCode::InvalidArgument, option, " must be a non-negative integer, got '", text, "'");
+  }
+  return uint32_t(*v);
+}
+
+Status parse_tgc(const std::string& text, std::array<double, 8>& out) {
+  std::stringstream ss(text);
+  std::string item;
+  size_t n = 0;
+  while (std::getline(ss, item, ',')) {
+    if (n == 8) break;
+    auto v = parse_number("--tgc", item);
+    if (!v) return v.error();
+    out[n++] = *v;
+  }
+  if (n != 8 || std::getline(ss, item, ',')) {
+    return fail(ErrorCode::InvalidArgument, "--tgc needs exactly 8 comma-separated dB values, got '", text, "'");
+  }
+  return ok_status();
+}
+
+// Applies the numeric options to `p` (the preset of the chosen probe type).
+Status apply_options(const Args& a, ProbeDesc& p) {
+  struct Num { const char* name; double* dst; };
+  for (const Num& o : {Num{"--depth-mm", &p.depth_mm}, Num{"--frequency-mhz", &p.frequency_mhz},
+                       Num{"--gain-db", &p.gain_db}, Num{"--dynamic-range-db", &p.dynamic_range_db},
+                       Num{"--focal-depth-mm", &p.focal_depth_mm}}) {
+    if (const std::string* s = a.value(o.name)) {
+      auto v = parse_number(o.name, *s);
+      if (!v) return v.error();
+      *o.dst = *v;
+    }
+  }
+  struct Count { const char* name; uint32_t* dst; };
+  for (const Count& o : {Count{"--lines", &p.lines}, Count{"--samples", &p.samples}, Count{"--seed", &p.seed}}) {
+    if (const std::string* s = a.value(o.name)) {
+      auto v = parse_count(o.name, *s);
+      if (!v) return v.error();
+      *o.dst = *v;
+    }
+  }
+  if (const std::string* s = a.value("--tgc")) {
+    if (Status st = parse_tgc(*s, p.tgc_db); !st) return st;
+  }
+  if (const std::string* s = a.value("--image")) {
+    auto v = parse_size("--image", *s);
+    if (!v) return v.error();
+    p.image_width = uint32_t(v->x);
+    p.image_height = uint32_t(v->y);
+  }
+  return validate(p);
+}
+
+nlohmann::json frame_json(const ProbeDesc& p, const UltrasoundFrame& f, const std::string& mapping) {
+  nlohmann::json j;
+  auto v3 = [](const glm::dvec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); };
+  j["probe"] = to_string(p.type);
+  j["parameters"] = {{"depth_mm", p.depth_mm},
+                     {"frequency_mhz", p.frequency_mhz},
+                     {"gain_db", p.gain_db},
+                     {"tgc_db", p.tgc_db},
+                     {"dynamic_range_db", p.dynamic_range_db},
+                     {"focal_depth_mm", p.focal_depth_mm},
+                     {"lines", p.lines},
+                     {"samples", p.samples},
+                     {"slice_thickness_mm", p.slice_thickness_mm},
+                     {"elevation_samples", p.elevation_samples},
+                     {"seed", p.seed},
+                     {"aperture_mm", p.aperture_mm},
+                     {"image_size", {p.image_width, p.image_height}}};
+  if (p.type == ProbeType::Convex) j["parameters"]["radius_mm"] = p.radius_mm;
+  if (p.type == ProbeType::Linear) j["parameters"]["width_mm"] = p.width_mm;
+  else j["parameters"]["field_of_view_deg"] = p.field_of_view_deg;
+  j["placement"] = {{"position_mm", v3(f.frame.position_mm)}, {"beam", v3(f.frame.beam)},
+                    {"lateral", v3(f.frame.lateral)}, {"elevation", v3(f.frame.elevation)}};
+  j["mapping"] = mapping;
+  nlohmann::json fan = {{"mm_per_px", f.fan.mm_per_px}};
+  if (p.type == ProbeType::Linear) {
+    fan["x_px"] = f.fan.x_px;
+    fan["y_px"] = f.fan.y_px;
+  } else {
+    fan["apex_px"] = f.fan.apex_px;
+    fan["radius_px"] = f.fan.radius_px;
+    fan["angle_deg"] = f.fan.angle_deg;
+  }
+  j["fan"] = fan;
+  j["envelope"] = {{"shape", {f.lines, f.samples}}, {"dtype", "float32"}, {"order", "row-major, lines x samples"}};
+  nlohmann::json stages = nlohmann::json::object();
+  for (const StageTime& s : f.stages) stages[s.stage] = s.gpu_ms;
+  j["gpu_ms"] = stages;
+  j["gpu_ms_total"] = f.total_gpu_ms();
+  return j;
+}
+
+}  // namespace
+
+int cmd_scan(int argc, char** argv) {
+  auto args = parse_args(argc, argv, 2, {"--snap-to-skin", "--json"},
+                         {"--rig", "--pose", "--breath", "--mapping", "--probe", "--at", "--beam", "--lateral",
+                          "--depth-mm", "--frequency-mhz", "--gain-db", "--tgc", "--dynamic-range-db",
+                          "--focal-depth-mm", "--lines", "--samples", "--seed", "--image", "--out", "--labels",
+                          "--envelope"});
+  if (!args) return report("scan", args.error());
+  const Args& a = *args;
+  if (a.positional.size() != 1 || !a.value("--out") || !a.value("--at") || !a.value("--beam") || !a.value("--lateral")) {
+    return report("scan", fail(ErrorCode::InvalidArgument, kUsage));
+  }
+  for (const char* rig_option : {"--rig", "--pose", "--breath"}) {
+    if (a.value(rig_option)) {
+      return report("scan", fail(ErrorCode::Unsupported, rig_option,
+                                 ": posed bodies need the rig (not built yet); scanning the rest pose needs no rig"));
+    }
+  }
+  if (const std::string* m = a.value("--mapping"); m && *m != "identity") {
+    return report("scan", fail(ErrorCode::Unsupported, "--mapping '", *m, "': only 'identity' exists until the rig lands"));
+  }
+  auto type = parse_probe_type(a.value("--probe") ? *a.value("--probe") : "convex");
+  if (!type) return report("scan", type.error());
+  ProbeDesc probe = probe_preset(*type);
+  if (Status st = apply_options(a, probe); !st) return report("scan", st.error());
+  ProbePlacement at;
+  struct Vec { const char* name; glm::dvec3* dst; };
+  for (const Vec& o : {Vec{"--at", &at.position_mm}, Vec{"--beam", &at.beam}, Vec{"--lateral", &at.lateral}}) {
+    auto v = parse_vec3(o.name, *a.value(o.name));
+    if (!v) return report("scan", v.error());
+    *o.dst = *v;
+  }
+  if (Status st = validate(at); !st) return report("scan", st.error());
+
+  auto body = load_body(a.positional[0], terminal_progress("loading"));
+  end_progress();
+  if (!body) return report("scan", body.error());
+  if (a.has("--snap-to-skin")) {
+    auto snapped = snap_to_skin(*body, at);
+    if (!snapped) return report("scan", snapped.error());
+    at = *snapped;
+  }
+  auto ctx = gpu::Context::create();
+  if (!ctx) return report("scan", ctx.error());
+  auto scanner = Scanner::create(*ctx, *body);
+  if (!scanner) return report("scan", scanner.error());
+  auto frame = scanner->scan(probe, at, {.read_envelope = a.value("--envelope") != nullptr});
+  if (!frame) return report("scan", frame.error());
+  FrameOutputPaths paths{.image = *a.value("--out")};
+  if (const std::string* p = a.value("--labels")) paths.labels = *p;
+  if (const std::string* p = a.value("--envelope")) paths.envelope = *p;
+  if (Status st = write_frame(*frame, paths); !st) return report("scan", st.error());
+  if (a.has("--json")) {
+    nlohmann::json j = frame_json(probe, *frame, scanner->mapping().name());
+    j["body"] = a.positional[0];
+    j["device"] = ctx->info().name;
+    j["outputs"] = {{"image", *a.value("--out")}};
+    if (const std::string* p = a.value("--labels")) j["outputs"]["labels"] = *p;
+    if (const std::string* p = a.value("--envelope")) j["outputs"]["envelope"] = *p;
+    std::cout << j.dump(2) << "\n";
+  }
+  return 0;
+}
+
+}  // namespace sonovox::cli

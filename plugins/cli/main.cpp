@@ -1,0 +1,48 @@
+// sonovox: the command-line host of the engine.
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include "commands.h"
+
+namespace {
+
+void usage(std::ostream& os) {
+  os << "usage: sonovox <command> [args]\n"
+        "  info BODY [--json]        voxel counts, labels, memory and load time of a body\n"
+        "  info --gpu [--json]       the Vulkan device and driver sonovox would use\n"
+        "  convert BODY OUT.vdb      write a body as a .vdb label grid\n"
+        "  slice BODY --origin X,Y,Z --normal X,Y,Z --up X,Y,Z --size W,H --pixel-mm S --out L.png [--color C.png]\n"
+        "                            label image of a plane in any orientation (nearest label per pixel)\n"
+        "BODY: phantom[:VOXEL_MM] | a folder of PNG label slices | a .vdb file\n"
+        "Environment: SONOVOX_GPU=<name substring> forces a Vulkan device; SONOVOX_VALIDATION=1 turns on\n"
+        "the validation layers.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    usage(argc < 2 ? std::cerr : std::cout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string cmd = argv[1];
+  try {
+    if (cmd == "info") return sonovox::cli::cmd_info(argc, argv);
+    if (cmd == "convert") return sonovox::cli::cmd_convert(argc, argv);
+    if (cmd == "slice") return sonovox::cli::cmd_slice(argc, argv);
+#ifdef SONOVOX_CMD_MESH
+    if (cmd == "mesh") return sonovox::cli::cmd_mesh(argc, argv);
+#endif
+#ifdef SONOVOX_CMD_SCAN
+    if (cmd == "scan") return sonovox::cli::cmd_scan(argc, argv);
+#endif
+  } catch (const std::exception& e) {
+    std::cerr << "sonovox " << cmd << ": internal error: " << e.what() << "\n";
+    return 70;
+  }
+  std::cerr << "sonovox: unknown command '" << cmd << "'\n";
+  usage(std::cerr);
+  return 2;
+}

@@ -1,0 +1,206 @@
+// Shared between GLSL (shaders/*.comp include it) and C++ (engine/include/sonovox/gpu/shared.h includes
+// it): structs, binding numbers and constants the shaders read. Only 4-byte scalars and 16-byte vectors,
+// so std430 and C++ layouts agree; the C++ side static_asserts the sizes and offsets.
+#ifndef SONOVOX_SHARED_H
+#define SONOVOX_SHARED_H
+
+#ifdef __cplusplus
+#include <cstdint>
+#include <glm/vec4.hpp>
+#include <glm/mat4x4.hpp>
+namespace sonovox::gpu::shader {
+using uint = uint32_t;
+using uvec4 = glm::uvec4;
+using ivec4 = glm::ivec4;
+using vec4 = glm::vec4;
+using mat4 = glm::mat4;
+#define SVX_CONST(type, name, value) inline constexpr type name = value
+#else
+#define SVX_CONST(type, name, value) const type name = value
+#endif
+
+// --- engine/gpu conventions ---------------------------------------------------------------------
+// Specialization constant id that carries a compute shader's local_size_x
+// (`layout(local_size_x_id = kSpecLocalSizeX) in;`), so C++ picks the size at pipeline creation.
+SVX_CONST(uint, kSpecLocalSizeX, 0u);
+
+// dispatch_1d() (engine/gpu/dispatch.h) splits a 1-D launch into several vkCmdDispatch calls when the group
+// count would exceed maxComputeWorkGroupCount[0]. Before each one it writes this struct into the push
+// constants (at offset 0 unless told otherwise): the element index is `base + gl_GlobalInvocationID.x`,
+// and invocations with index >= count return.
+struct DispatchBase {
+  uint base;   // index of the first element this vkCmdDispatch covers
+  uint count;  // total number of elements of the whole launch
+  uint pad0;
+  uint pad1;
+};
+
+
+// --- NanoVDB label sampling (tests/gpu, ultrasound sampler later) --------------------------------
+SVX_CONST(uint, kNanoSampleBindingGrid, 0u);     // NanoVDB buffer (uint words)
+SVX_CONST(uint, kNanoSampleBindingPoints, 1u);   // ivec4 index coordinates
+SVX_CONST(uint, kNanoSampleBindingOut, 2u);      // uint labels
+SVX_CONST(uint, kNanoSampleLocalSize, 64u);
+
+
+// --- ultrasound (engine/ultrasound, shaders/us_*.comp) --------------------------------------------
+// Every ultrasound kernel reads one UsParams at binding 0 and gets only a DispatchBase as push constants.
+SVX_CONST(uint, kUsLocalSize, 64u);
+SVX_CONST(uint, kUsProbeConvex, 0u);
+SVX_CONST(uint, kUsProbeLinear, 1u);
+SVX_CONST(uint, kUsProbePhased, 2u);
+SVX_CONST(uint, kUsMaxAxialTaps, 129u);    // axial PSF kernel length limit (odd)
+SVX_CONST(uint, kUsMaxLateralHalf, 12u);   // lateral PSF half-width limit, in lines
+SVX_CONST(uint, kUsTissueCount, 256u);     // one UsTissue per label value
+
+struct UsParams {
+  vec4 position_mm;   // probe face centre (posed space)
+  vec4 beam;          // unit beam axis (into the body)
+  vec4 lateral;       // unit lateral axis (image +x)
+  vec4 elevation;     // unit elevation axis (across the slice)
+  vec4 volume_origin_mm;  // xyz: world position of voxel (0,0,0)'s centre; w: voxel size (mm)
+  vec4 tgc_db_lo;     // TGC bands 0..3 (dB), band b centred at (b + 0.5) * depth / 8
+  vec4 tgc_db_hi;     // TGC bands 4..7
+  uint probe_type;    // kUsProbe*
+  uint lines;
+  uint phys_samples;  // samples along each line in physical (true-distance) steps of sample_mm
+  uint samples;       // display samples per line, display_sample_mm apart at 1540 m/s
+  uint elevation_samples;
+  uint seed;
+  uint axial_taps;    // odd, <= kUsMaxAxialTaps
+  uint image_width;
+  uint image_height;
+  uint gradient_half_window;  // samples either side used for the interface normal
+  uint pad0;
+  uint pad1;
+  float radius_mm;    // convex: radius of curvature; phased: 0; linear: unused
+  float angle0_rad;   // first line's angle from the beam axis (toward +lateral)
+  float dangle_rad;   // angle step between lines
+  float x0_mm;        // linear: first line's lateral offset
+  float dx_mm;        // linear: line spacing
+  float sample_mm;    // physical sample spacing
+  float display_sample_mm;  // display sample spacing (depth_mm / samples)
+  float elevation_step_mm;  // spacing of the elevation samples
+  float depth_mm;
+  float frequency_mhz;
+  float c0_mm_us;           // the scanner's assumed speed of sound (1.54 mm/us)
+  float scatter_cell_mm;    // edge of the rest-space scatterer lattice cell
+  float backscatter_gain;   // diffuse scatter amplitude scale relative to specular sqrt(R)
+  float specular_exponent;  // specular echo amplitude falls as |cos(incidence)|^specular_exponent
+  float gel_impedance_mrayl;  // external air before the first tissue is coupling gel of this Z
+  float lateral_sigma0_mm;  // lateral PSF sigma at the focus
+  float focal_depth_mm;
+  float rayleigh_range_mm;  // lateral sigma grows as sqrt(1 + ((z - focus) / rayleigh_range)^2)
+  float axial_diffuse_scale;  // 1/sqrt(sum |h|^2) of the peak-normalised axial kernel
+  float gain_db;
+  float dynamic_range_db;
+  float mm_per_px;          // scan conversion: square pixels
+  float image_u0_mm;        // lateral plane coordinate of pixel column 0's centre
+  float image_v0_mm;        // depth plane coordinate of pixel row 0's centre (0 = face centre)
+};
+
+// Acoustic properties of one label, from the tissue table.
+struct UsTissue {
+  float impedance_mrayl;
+  float slowness_us_mm;     // 1 / speed of sound
+  float attenuation_db_cm_mhz;
+  float speckle_density;    // mu0: probability that a scatterer cell holds a scatterer
+  float speckle_sigma;      // scatterer amplitude spread
+  float pad0;
+  float pad1;
+  float pad2;
+};
+
+// us_sample.comp output, one per (line, physical sample): elevation-averaged properties.
+struct UsSample {
+  float impedance_mrayl;
+  float slowness_us_mm;
+  float attenuation_db_cm_mhz;
+  float impedance_elevation_gradient;  // dZ / d(elevation) in MRayl/mm
+  float scatter_re;         // rest-space scatterer sum (complex), already scaled by the tissue's sigma
+  float scatter_im;
+  uint label;               // the centre elevation sample's label
+  uint pad0;
+};
+
+struct UsPush {
+  DispatchBase dispatch;
+};
+// us_map_translate.comp (TranslationMapping): rest = posed - offset_mm.xyz.
+struct UsTranslatePush {
+  DispatchBase dispatch;
+  vec4 offset_mm;
+};
+// --- end ultrasound -------------------------------------------------------------------------------
+
+// nano_sample.comp: labels[i] = label(points[i]), i < dispatch.count.
+struct NanoSamplePush {
+  DispatchBase dispatch;
+};
+
+// --- tests/gpu: test_fill.comp (out[i] = f(i)) and test_saxpy.comp (out[i] = a[i] * scale + b[i] + bias) --
+SVX_CONST(uint, kTestFillBindingOut, 0u);    // uint values
+SVX_CONST(uint, kTestSaxpyBindingA, 0u);     // uint inputs
+SVX_CONST(uint, kTestSaxpyBindingB, 1u);     // uint inputs
+SVX_CONST(uint, kTestSaxpyBindingOut, 2u);   // uint outputs
+
+struct TestFillPush {
+  DispatchBase dispatch;
+  uint seed;       // f(i) = (i * 2654435761u) ^ seed
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+
+struct TestSaxpyPush {
+  DispatchBase dispatch;
+  uint scale;
+  uint bias;
+  uint pad0;
+  uint pad1;
+};
+
+// --- mesh: marching cubes on the sparse grid (shaders/mc_*.comp, engine/mesh/mc_gpu.cpp) ---------
+// One invocation per cube block (8^3 cubes of the sparse grid's blocks, see engine/mesh/mesh_internal.h).
+SVX_CONST(uint, kMcLocalSize, 32u);
+SVX_CONST(uint, kMcBindingNeighbors, 0u);   // uint, 27 per block: leaf index or kMcUniformBit | label
+SVX_CONST(uint, kMcBindingOwners, 1u);      // uint, 12 per block: 8 block indices of b + (i&1, i>>1&1, i>>2&1), b.xyz, 0
+SVX_CONST(uint, kMcBindingLeaves0, 2u);     // uint, 128 per leaf (4 labels a word), leaves [0, kMcLeavesPerBinding)
+SVX_CONST(uint, kMcBindingLeaves1, 3u);     // the leaves from kMcLeavesPerBinding on
+SVX_CONST(uint, kMcBindingTable, 4u);       // uint: kMcTableCounts, then 36 edges a case, then 8 words of wanted labels
+SVX_CONST(uint, kMcBindingCounts, 5u);      // uint, 2 per block: vertices, triangles
+SVX_CONST(uint, kMcBindingOffsets, 6u);     // uint, 2 per block + 2: exclusive prefix sums (last pair: totals)
+SVX_CONST(uint, kMcBindingKeys, 7u);        // uint per vertex: slot key inside its block (ascending per block)
+SVX_CONST(uint, kMcBindingVertices, 8u);    // McVertexGpu per vertex
+SVX_CONST(uint, kMcBindingTriangles, 9u);   // uint, 3 per triangle
+SVX_CONST(uint, kMcUniformBit, 0x80000000u);
+SVX_CONST(uint, kMcLeavesPerBinding, 262144u);  // 128 MiB of leaves per binding (lavapipe's range limit)
+SVX_CONST(uint, kMcTableEdges, 256u);           // start of the edge lists in the table buffer
+SVX_CONST(uint, kMcTableWanted, 256u + 256u * 36u);  // start of the wanted-label bits
+
+struct McVertexGpu {
+  float px, py, pz;  // world mm
+  float nx, ny, nz;  // unit normal, outward
+  uint layer;        // 0 skin, else the label
+  uint pad0;
+};
+
+struct McPush {
+  DispatchBase dispatch;  // over the blocks of this launch
+  uint skin;              // 1: skin mode, 0: labels mode
+  uint first_block;       // block index of dispatch element 0
+  uint block_count;       // all blocks (the scan)
+  uint pad0;
+  uint vertex_offset;     // global index of element 0 of the vertex binding
+  uint triangle_offset;   // global index of triangle 0 of the triangle binding
+  uint pad1;
+  uint pad2;
+  vec4 origin_voxel;      // world origin (mm) of voxel (0,0,0)'s centre, voxel size (mm)
+};
+// --- end mesh ----------------------------------------------------------------------------------
+
+#ifdef __cplusplus
+}  // namespace sonovox::gpu::shader
+#undef SVX_CONST
+#endif
+#endif

@@ -1,0 +1,51 @@
+#version 460
+// Lateral PSF across lines (a Gaussian whose width follows the wavelength and depth, narrowest at the
+// focus: a Gaussian beam), then envelope detection (|analytic signal|), TGC, gain and log compression.
+// Specular: kernel normalised to unit sum (a plane reflector keeps its amplitude); diffuse: unit
+// energy (the speckle level does not depend on the beam width).
+#extension GL_GOOGLE_include_directive : require
+#include "sonovox_shared.h"
+layout(local_size_x_id = kSpecLocalSizeX) in;
+#include "us_common.glsl"
+layout(std430, set = 0, binding = 1) readonly buffer IqIn { vec4 iq_in[]; };
+layout(std430, set = 0, binding = 2) writeonly buffer Envelope { float envelope[]; };
+layout(std430, set = 0, binding = 3) writeonly buffer LogImage { float log_image[]; };
+
+float tgc_band(int b) { return b < 4 ? P.tgc_db_lo[b] : P.tgc_db_hi[b - 4]; }
+
+float tgc_db(float z_mm) {
+  float x = z_mm / P.depth_mm * 8.0 - 0.5;
+  int b0 = clamp(int(floor(x)), 0, 7);
+  int b1 = min(b0 + 1, 7);
+  float w = clamp(x - float(b0), 0.0, 1.0);
+  return mix(tgc_band(b0), tgc_band(b1), w);
+}
+
+void main() {
+  uint i = us_index();
+  if (i == 0xFFFFFFFFu) return;
+  int line = int(i / P.samples);
+  uint j = i % P.samples;
+  float z = (float(j) + 0.5) * P.display_sample_mm;
+  float dz = (z - P.focal_depth_mm) / P.rayleigh_range_mm;
+  float sigma_mm = P.lateral_sigma0_mm * sqrt(1.0 + dz * dz);
+  float sigma = max(sigma_mm / us_line_spacing_mm(z), 0.25);
+  int half_width = min(int(ceil(3.0 * sigma)), int(kUsMaxLateralHalf));
+  int l0 = max(line - half_width, 0), l1 = min(line + half_width, int(P.lines) - 1);
+  vec2 spec = vec2(0.0), diff = vec2(0.0);
+  float sw = 0.0, sw2 = 0.0;
+  float inv2s2 = 0.5 / (sigma * sigma);
+  for (int l = l0; l <= l1; ++l) {
+    float d = float(l - line);
+    float w = exp(-d * d * inv2s2);
+    vec4 v = iq_in[uint(l) * P.samples + j];
+    spec += w * v.xy;
+    diff += w * v.zw;
+    sw += w;
+    sw2 += w * w;
+  }
+  float env = length(spec / sw + diff * inversesqrt(sw2));
+  envelope[i] = env;
+  float db = 20.0 * log(max(env, 1e-20)) / log(10.0) + P.gain_db + tgc_db(z);
+  log_image[i] = clamp(1.0 + db / P.dynamic_range_db, 0.0, 1.0);
+}
