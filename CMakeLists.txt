@@ -10,6 +10,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(SONOVOX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SONOVOX_BUILD_TESTS "Build the test suite" ON)
 option(SONOVOX_BUILD_BENCH "Build the benchmarks" ON)
+option(SONOVOX_WITH_SUBSYSTEMS "Build the mesh/ultrasound/rig/render subsystems when present" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

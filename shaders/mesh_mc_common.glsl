@@ -1,6 +1,6 @@
 // Marching cubes over cube blocks: the GLSL mirror of engine/mesh/mc_cpu.cpp (the CPU reference).
 // Buffers and helpers shared by mc_count.comp, mc_emit_vertices.comp and mc_emit_triangles.comp.
-#extension GL_GOOGLE_include_directive : require
+// (the including .comp enables GL_GOOGLE_include_directive)
 #include "sonovox_shared.h"
 
 layout(local_size_x_id = kSpecLocalSizeX) in;

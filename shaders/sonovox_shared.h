@@ -51,6 +51,7 @@ SVX_CONST(uint, kUsProbeLinear, 1u);
 SVX_CONST(uint, kUsProbePhased, 2u);
 SVX_CONST(uint, kUsMaxAxialTaps, 129u);    // axial PSF kernel length limit (odd)
 SVX_CONST(uint, kUsMaxLateralHalf, 12u);   // lateral PSF half-width limit, in lines
+SVX_CONST(uint, kUsLateralStride, 16u);    // floats per display sample in the lateral weight table
 SVX_CONST(uint, kUsTissueCount, 256u);     // one UsTissue per label value
 
 struct UsParams {
@@ -169,14 +170,18 @@ SVX_CONST(uint, kMcBindingLeaves0, 2u);     // uint, 128 per leaf (4 labels a wo
 SVX_CONST(uint, kMcBindingLeaves1, 3u);     // the leaves from kMcLeavesPerBinding on
 SVX_CONST(uint, kMcBindingTable, 4u);       // uint: kMcTableCounts, then 36 edges a case, then 8 words of wanted labels
 SVX_CONST(uint, kMcBindingCounts, 5u);      // uint, 2 per block: vertices, triangles
-SVX_CONST(uint, kMcBindingOffsets, 6u);     // uint, 2 per block + 2: exclusive prefix sums (last pair: totals)
-SVX_CONST(uint, kMcBindingKeys, 7u);        // uint per vertex: slot key inside its block (ascending per block)
-SVX_CONST(uint, kMcBindingVertices, 8u);    // McVertexGpu per vertex
-SVX_CONST(uint, kMcBindingTriangles, 9u);   // uint, 3 per triangle
+SVX_CONST(uint, kMcBindingCubeMasks, 6u);   // uint, 32 per block: 512 bits "cube has triangles", 512 "owns vertices"
+SVX_CONST(uint, kMcBindingOffsets, 7u);     // uint, 2 per block + 2: exclusive prefix sums (last pair: totals)
+SVX_CONST(uint, kMcBindingKeys, 8u);        // uint per vertex: slot key inside its block (ascending per block)
+SVX_CONST(uint, kMcBindingVertices, 9u);    // McVertexGpu per vertex
+SVX_CONST(uint, kMcBindingTriangles, 10u);  // uint, 3 per triangle
+SVX_CONST(uint, kMcBindingKeys1, 11u);      // the keys of vertices from kMcKeysPerBinding on
+SVX_CONST(uint, kMcKeysPerBinding, 33554432u);  // 128 MiB of keys per binding
 SVX_CONST(uint, kMcUniformBit, 0x80000000u);
 SVX_CONST(uint, kMcLeavesPerBinding, 262144u);  // 128 MiB of leaves per binding (lavapipe's range limit)
 SVX_CONST(uint, kMcTableEdges, 256u);           // start of the edge lists in the table buffer
 SVX_CONST(uint, kMcTableWanted, 256u + 256u * 36u);  // start of the wanted-label bits
+SVX_CONST(float, kMcMinCrossing, 0.1f);  // vertices stay this far (in edge lengths) from cube corners
 
 struct McVertexGpu {
   float px, py, pz;  // world mm

@@ -34,6 +34,15 @@ float us_line_spacing_mm(float depth_mm) {
   return max(P.radius_mm + depth_mm, 1e-3) * P.dangle_rad;
 }
 
+// Posed-space point of physical sample k (centre at (k + 0.5) * sample_mm along the line) and
+// elevation sample e (of elevation_samples, elevation_step_mm apart, centred on the image plane).
+vec3 us_sample_point(uint line, uint k, uint e) {
+  vec3 origin, dir;
+  us_line(line, origin, dir);
+  float elev = (float(e) - 0.5 * float(P.elevation_samples - 1u)) * P.elevation_step_mm;
+  return origin + dir * ((float(k) + 0.5) * P.sample_mm) + P.elevation.xyz * elev;
+}
+
 float us_exp10(float x) { return exp(x * 2.302585093); }
 
 #endif

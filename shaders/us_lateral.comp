@@ -10,6 +10,9 @@ layout(local_size_x_id = kSpecLocalSizeX) in;
 layout(std430, set = 0, binding = 1) readonly buffer IqIn { vec4 iq_in[]; };
 layout(std430, set = 0, binding = 2) writeonly buffer Envelope { float envelope[]; };
 layout(std430, set = 0, binding = 3) writeonly buffer LogImage { float log_image[]; };
+// Per display sample j: weights[j * kUsLateralStride + t] = exp(-t^2 / 2 sigma_j^2) for t = 0..half,
+// weights[j * kUsLateralStride + kUsLateralStride - 1] = half (as a float), computed once per scan.
+layout(std430, set = 0, binding = 4) readonly buffer Weights { float weights[]; };
 
 float tgc_band(int b) { return b < 4 ? P.tgc_db_lo[b] : P.tgc_db_hi[b - 4]; }
 
@@ -27,17 +30,13 @@ void main() {
   int line = int(i / P.samples);
   uint j = i % P.samples;
   float z = (float(j) + 0.5) * P.display_sample_mm;
-  float dz = (z - P.focal_depth_mm) / P.rayleigh_range_mm;
-  float sigma_mm = P.lateral_sigma0_mm * sqrt(1.0 + dz * dz);
-  float sigma = max(sigma_mm / us_line_spacing_mm(z), 0.25);
-  int half_width = min(int(ceil(3.0 * sigma)), int(kUsMaxLateralHalf));
+  uint wbase = j * kUsLateralStride;
+  int half_width = int(weights[wbase + kUsLateralStride - 1u]);
   int l0 = max(line - half_width, 0), l1 = min(line + half_width, int(P.lines) - 1);
   vec2 spec = vec2(0.0), diff = vec2(0.0);
   float sw = 0.0, sw2 = 0.0;
-  float inv2s2 = 0.5 / (sigma * sigma);
   for (int l = l0; l <= l1; ++l) {
-    float d = float(l - line);
-    float w = exp(-d * d * inv2s2);
+    float w = weights[wbase + uint(abs(l - line))];
     vec4 v = iq_in[uint(l) * P.samples + j];
     spec += w * v.xy;
     diff += w * v.zw;

@@ -40,15 +40,25 @@ float incidence_cos(uint line, int k) {
   return g > 0.0 ? abs(g_axial) / g : 1.0;
 }
 
-// Adds `v` to the display samples around display depth z_mm (linear splat; sample j's centre is at
-// (j + 0.5) * display_sample_mm).
+// Adds echo `v` (spec.re, spec.im, diff.re, diff.im) from display depth z_mm to the two display samples
+// around it (sample j's centre at (j + 0.5) * display_sample_mm), linear weights, each phase-shifted by
+// the carrier over the distance to the sample: after the axial PSF the two halves add coherently into
+// one pulse centred at z_mm (the carrier is not resolved by the display grid, so a plain split would
+// interfere).
+vec2 cmul(vec2 a, vec2 b) { return vec2(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x); }
 void splat(uint base, float z_mm, vec4 v) {
   float b = z_mm / P.display_sample_mm - 0.5;
   float f = floor(b);
   float w = b - f;
   int j0 = int(f);
-  if (j0 >= 0 && j0 < int(P.samples)) iq[base + uint(j0)] += v * (1.0 - w);
-  if (j0 + 1 >= 0 && j0 + 1 < int(P.samples)) iq[base + uint(j0 + 1)] += v * w;
+  float k = 4.0 * kUsPi * P.frequency_mhz / P.c0_mm_us;  // two-way carrier wavenumber (rad/mm)
+  for (int d = 0; d < 2; ++d) {
+    int j = j0 + d;
+    if (j < 0 || j >= int(P.samples)) continue;
+    float theta = k * (float(d) - w) * P.display_sample_mm;  // z_j - z_mm
+    vec2 rot = vec2(cos(theta), sin(theta)) * (d == 0 ? 1.0 - w : w);
+    iq[base + uint(j)] += vec4(cmul(v.xy, rot), cmul(v.zw, rot));
+  }
 }
 
 void main() {

@@ -14,8 +14,5 @@ void main() {
   uint e = i % E;
   uint k = (i / E) % P.phys_samples;
   uint line = i / (E * P.phys_samples);
-  vec3 origin, dir;
-  us_line(line, origin, dir);
-  float elev = (float(e) - 0.5 * float(E - 1u)) * P.elevation_step_mm;
-  points[i] = vec4(origin + dir * ((float(k) + 0.5) * P.sample_mm) + P.elevation.xyz * elev, 0.0);
+  points[i] = vec4(us_sample_point(line, k, e), 0.0);
 }

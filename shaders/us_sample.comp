@@ -1,9 +1,13 @@
 #version 460
 // Samples the body at the mapped (rest-space) points: label, acoustic properties and the rest-space
 // scatterer field, averaged over the elevation samples. One invocation per (line, physical sample).
+// Specialization constant 1 (inline_points): the mapping is the identity, so the kernel computes the
+// posed (= rest) points itself instead of reading them from the points buffer (saves a pass and its
+// memory traffic; the result is bit-identical).
 #extension GL_GOOGLE_include_directive : require
 #include "sonovox_shared.h"
 layout(local_size_x_id = kSpecLocalSizeX) in;
+layout(constant_id = 1) const bool inline_points = false;
 #include "us_common.glsl"
 layout(std430, set = 0, binding = 1) readonly buffer NanoGrid { uint pnanovdb_buf_data[]; };
 layout(std430, set = 0, binding = 2) readonly buffer Tissues { UsTissue tissues[]; };
@@ -21,16 +25,16 @@ uvec3 pcg3d(uvec3 v) {
 }
 float unit_float(uint h) { return (float(h >> 8u) + 0.5) * (1.0 / 16777216.0); }
 
-// The scatterer of the rest-space lattice cell holding p: present with probability mu0, a circular
-// complex Gaussian amplitude (E|a|^2 = 1) otherwise. A pure function of (cell, seed): speckle is fixed to
-// the tissue, and the same seed gives the same field.
+// The scatterer of the rest-space lattice cell holding p: present with probability mu0, with a complex
+// amplitude of independent uniform real and imaginary parts, E|a|^2 = 1. A pure function of (cell, seed):
+// speckle is fixed to the tissue, and the same seed gives the same field. Uniform rather than Gaussian
+// parts (no log/sin/cos per scatterer): the ~10^2 scatterers a resolution cell sums make the echo a
+// circular complex Gaussian either way (central limit), hence a Rayleigh envelope (tested).
 vec2 scatterer(vec3 p_mm, float mu0) {
   ivec3 cell = ivec3(floor(p_mm / P.scatter_cell_mm));
   uvec3 h = pcg3d(uvec3(cell) + P.seed * uvec3(0x9E3779B9u, 0x85EBCA6Bu, 0xC2B2AE35u));
   if (unit_float(h.z) >= mu0) return vec2(0.0);
-  float r = sqrt(-2.0 * log(unit_float(h.x))) * 0.70710678;
-  float phi = 2.0 * kUsPi * unit_float(h.y);
-  return r * vec2(cos(phi), sin(phi));
+  return (vec2(unit_float(h.x), unit_float(h.y)) - 0.5) * 2.4494897;  // sqrt(6): variance 1/2 per part
 }
 
 void main() {
@@ -42,7 +46,7 @@ void main() {
   vec2 sc = vec2(0.0);
   uint centre_label = 0u;
   for (uint e = 0u; e < E; ++e) {
-    vec3 p = points[i * E + e].xyz;
+    vec3 p = inline_points ? us_sample_point(i / P.phys_samples, i % P.phys_samples, e) : points[i * E + e].xyz;
     ivec3 ijk = ivec3(floor((p - P.volume_origin_mm.xyz) / P.volume_origin_mm.w + 0.5));
     uint label = svx_label_at(acc, ijk);
     UsTissue t = tissues[label];

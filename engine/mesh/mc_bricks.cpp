@@ -90,7 +90,7 @@ BrickSet build_bricks(const LabelVolume& volume, bool skin) {
   std::vector<uint32_t> neighbors(n * 27);
   std::vector<uint8_t> keep(n, 1);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& r) {
-    auto acc = tree.getConstAccessor();
+    openvdb::tree::ValueAccessor<const LabelTree> acc(tree);
     for (size_t i = r.begin(); i != r.end(); ++i) {
       const glm::ivec3 b = key_block(keys[i]);
       bool air = false, body = false;

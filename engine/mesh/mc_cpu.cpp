@@ -2,7 +2,8 @@
 // Per cube block: count (vertices, triangles), a prefix sum over blocks, then emit; a triangle's
 // vertex owned by another block is found by binary search among that block's sorted slot keys.
 #include <algorithm>
-#include <numeric>
+#include <atomic>
+#include <bit>
 
 #include <glm/geometric.hpp>
 #include <tbb/parallel_for.h>
@@ -60,7 +61,23 @@ glm::dvec3 membership_gradient(const BrickSet& b, uint32_t block, glm::ivec3 p, 
   return {m(1, 0, 0) - m(-1, 0, 0), m(0, 1, 0) - m(0, -1, 0), m(0, 0, 1) - m(0, 0, -1)};
 }
 
+// Members of `layer` among the 27 voxels around p: the box-filtered membership (x 27) whose 1/2 level
+// places the vertex along its edge (binary membership alone would put every vertex at the edge's middle
+// and overestimate curved areas by several percent).
+int smoothed_membership(const BrickSet& b, uint32_t block, glm::ivec3 p, uint8_t layer, bool skin) {
+  int n = 0;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) n += inside(brick_label(b, block, p.x + dx, p.y + dy, p.z + dz), layer, skin);
+  return n;
+}
+
 }  // namespace
+
+double edge_crossing(int n0, int n1) {
+  if (n0 == n1) return 0.5;
+  return std::clamp((13.5 - double(n0)) / double(n1 - n0), kMinCrossing, 1.0 - kMinCrossing);
+}
 
 uint8_t brick_label(const BrickSet& bricks, uint32_t block, int x, int y, int z) {
   const int dx = x < 0 ? -1 : (x >= 8 ? 1 : 0), dy = y < 0 ? -1 : (y >= 8 ? 1 : 0), dz = z < 0 ? -1 : (z >= 8 ? 1 : 0);
@@ -113,7 +130,9 @@ void emit_block(const BrickSet& bricks, uint32_t block, const McMode& mode, std:
             } else {  // flat gradient: from the inside end towards the outside one
               n = glm::dvec3(unit) * (inside(l[0], layer, mode.skin) ? 1.0 : -1.0);
             }
-            const glm::dvec3 ijk = glm::dvec3(base + p) + 0.5 * glm::dvec3(unit);
+            const double t = edge_crossing(smoothed_membership(bricks, block, p, layer, mode.skin),
+                                           smoothed_membership(bricks, block, p + unit, layer, mode.skin));
+            const glm::dvec3 ijk = glm::dvec3(base + p) + t * glm::dvec3(unit);
             vertices.push_back({slot_key(x, y, z, a, side), layer,
                                 glm::vec3(bricks.origin_mm + bricks.voxel_mm * ijk), glm::vec3(n)});
           }
@@ -211,7 +230,6 @@ Result<MeshSet> marching_cubes_cpu(const LabelVolume& volume, const MarchingCube
       normals[vbase[b] + i] = vs[i].normal;
     }
   });
-  Status status = ok_status();
   std::atomic<bool> broken{false};
   tbb::parallel_for(uint32_t(0), n, [&](uint32_t b) {
     std::vector<McVertex> vs;

@@ -78,19 +78,28 @@ Result<Pipelines> make_pipelines(gpu::Context& ctx) {
                                               .push_constant_size = sizeof(sh::McPush),
                                               .specialization = {local}, .debug_name = name});
   };
-  auto count = make(kMcCountCompSpv, 6, sh::kMcLocalSize, "mc_count");
+  auto count = make(kMcCountCompSpv, 7, sh::kMcLocalSize, "mc_count");
   if (!count) return count.error();
-  auto scan = gpu::ComputePipeline::create(ctx, {.spirv = kMcScanCompSpv, .storage_buffer_count = 7,
+  auto scan = gpu::ComputePipeline::create(ctx, {.spirv = kMcScanCompSpv, .storage_buffer_count = 8,
                                                  .push_constant_size = sizeof(sh::McPush), .debug_name = "mc_scan"});
   if (!scan) return scan.error();
-  auto ev = make(kMcEmitVerticesCompSpv, 10, sh::kMcLocalSize, "mc_emit_vertices");
+  auto ev = make(kMcEmitVerticesCompSpv, 12, sh::kMcLocalSize, "mc_emit_vertices");
   if (!ev) return ev.error();
-  auto et = make(kMcEmitTrianglesCompSpv, 10, sh::kMcLocalSize, "mc_emit_triangles");
+  auto et = make(kMcEmitTrianglesCompSpv, 12, sh::kMcLocalSize, "mc_emit_triangles");
   if (!et) return et.error();
   return Pipelines{std::move(*count), std::move(*scan), std::move(*ev), std::move(*et)};
 }
 
 }  // namespace
+
+}  // namespace sonovox
+
+uint64_t& sonovox::mesh_internal::gpu_output_chunk_bytes_for_tests() {
+  static uint64_t bytes = 0;
+  return bytes;
+}
+
+namespace sonovox {
 
 Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume, const MarchingCubesDesc& desc,
                                    GpuMeshTiming* timing) {
@@ -126,8 +135,9 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
   auto leaves1_buf = host_buffer(ctx, (leaves - leaves0) * 512, "mc leaves 1", bricks.leaf_labels.data() + leaves0 * 128);
   auto table_buf = host_buffer(ctx, table.size() * 4, "mc table", table.data());
   auto counts_buf = host_buffer(ctx, size_t(n) * 8, "mc counts");
+  auto masks_buf = host_buffer(ctx, size_t(n) * 128, "mc cube masks");
   auto offsets_buf = host_buffer(ctx, size_t(n + 1) * 8, "mc offsets");
-  for (auto* b : {&neighbors_buf, &owners_buf, &leaves0_buf, &leaves1_buf, &table_buf, &counts_buf, &offsets_buf}) {
+  for (auto* b : {&neighbors_buf, &owners_buf, &leaves0_buf, &leaves1_buf, &table_buf, &counts_buf, &masks_buf, &offsets_buf}) {
     if (!*b) return b->error();
   }
   sh::McPush push{};
@@ -135,20 +145,21 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
   push.block_count = n;
   push.origin_voxel = glm::vec4(glm::vec3(bricks.origin_mm), float(bricks.voxel_mm));
 
-  auto pool = gpu::DescriptorPool::create(ctx, {.max_sets = 2, .max_storage_buffers = 13, .debug_name = "mc counts"});
+  auto pool = gpu::DescriptorPool::create(ctx, {.max_sets = 2, .max_storage_buffers = 15, .debug_name = "mc counts"});
   if (!pool) return pool.error();
   auto count_set = pool->allocate_storage_set(
       ctx, pipes->count,
       {{sh::kMcBindingNeighbors, &*neighbors_buf}, {sh::kMcBindingOwners, &*owners_buf},
        {sh::kMcBindingLeaves0, &*leaves0_buf}, {sh::kMcBindingLeaves1, &*leaves1_buf},
-       {sh::kMcBindingTable, &*table_buf}, {sh::kMcBindingCounts, &*counts_buf}});
+       {sh::kMcBindingTable, &*table_buf}, {sh::kMcBindingCounts, &*counts_buf},
+       {sh::kMcBindingCubeMasks, &*masks_buf}});
   if (!count_set) return count_set.error();
   auto scan_set = pool->allocate_storage_set(
       ctx, pipes->scan,
       {{sh::kMcBindingNeighbors, &*neighbors_buf}, {sh::kMcBindingOwners, &*owners_buf},
        {sh::kMcBindingLeaves0, &*leaves0_buf}, {sh::kMcBindingLeaves1, &*leaves1_buf},
        {sh::kMcBindingTable, &*table_buf}, {sh::kMcBindingCounts, &*counts_buf},
-       {sh::kMcBindingOffsets, &*offsets_buf}});
+       {sh::kMcBindingCubeMasks, &*masks_buf}, {sh::kMcBindingOffsets, &*offsets_buf}});
   if (!scan_set) return scan_set.error();
   auto timer1 = gpu::TimestampPool::create(ctx, 2);
   if (!timer1) return timer1.error();
@@ -174,35 +185,40 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
   const auto offsets_span = offsets_buf->mapped_span<uint32_t>();
   const std::vector<uint32_t> offsets(offsets_span.begin(), offsets_span.begin() + long(n + 1) * 2);
   const uint64_t nv = offsets[size_t(n) * 2], nt = offsets[size_t(n) * 2 + 1];
-  if (nv * 4 > range) {
-    return fail(ErrorCode::Unsupported, "marching cubes: ", nv, " vertices need ", nv * 4,
-                " bytes of keys, above the device's storage-buffer range of ", range);
+  if (nv > 2ull * sh::kMcKeysPerBinding || sh::kMcKeysPerBinding * 4ull > range) {
+    return fail(ErrorCode::Unsupported, "marching cubes: ", nv, " vertices exceed the two key bindings of ",
+                sh::kMcKeysPerBinding, " keys");
   }
-  auto keys_buf = host_buffer(ctx, nv * 4, "mc keys");
+  const uint64_t keys0 = std::min<uint64_t>(nv, sh::kMcKeysPerBinding);
+  auto keys_buf = host_buffer(ctx, keys0 * 4, "mc keys 0");
+  auto keys1_buf = host_buffer(ctx, (nv - keys0) * 4, "mc keys 1");
   // kSlack bytes past the end let every chunk bind a non-empty range at its own offset.
   auto vertices_buf = host_buffer(ctx, nv * sizeof(sh::McVertexGpu) + kSlack, "mc vertices");
   auto triangles_buf = host_buffer(ctx, nt * 12 + kSlack, "mc triangles");
-  for (auto* b : {&keys_buf, &vertices_buf, &triangles_buf}) {
+  for (auto* b : {&keys_buf, &keys1_buf, &vertices_buf, &triangles_buf}) {
     if (!*b) return b->error();
   }
-  const std::vector<Chunk> chunks = plan_chunks(offsets, n, range);
+  const uint64_t chunk_bytes = gpu_output_chunk_bytes_for_tests();
+  const std::vector<Chunk> chunks = plan_chunks(offsets, n, chunk_bytes ? std::min(chunk_bytes, range) : range);
   auto emit_pool = gpu::DescriptorPool::create(
-      ctx, {.max_sets = uint32_t(chunks.size() * 2), .max_storage_buffers = uint32_t(chunks.size() * 20),
+      ctx, {.max_sets = uint32_t(chunks.size() * 2), .max_storage_buffers = uint32_t(chunks.size() * 24),
             .debug_name = "mc emit"});
   if (!emit_pool) return emit_pool.error();
   std::vector<std::pair<VkDescriptorSet, VkDescriptorSet>> sets;
   for (const Chunk& c : chunks) {
-    const gpu::StorageBinding b[10] = {
+    const gpu::StorageBinding b[12] = {
         {sh::kMcBindingNeighbors, &*neighbors_buf}, {sh::kMcBindingOwners, &*owners_buf},
         {sh::kMcBindingLeaves0, &*leaves0_buf},     {sh::kMcBindingLeaves1, &*leaves1_buf},
         {sh::kMcBindingTable, &*table_buf},         {sh::kMcBindingCounts, &*counts_buf},
+        {sh::kMcBindingCubeMasks, &*masks_buf},
         {sh::kMcBindingOffsets, &*offsets_buf},     {sh::kMcBindingKeys, &*keys_buf},
         {sh::kMcBindingVertices, &*vertices_buf, c.v0 * sizeof(sh::McVertexGpu),
          std::max<VkDeviceSize>((c.v1 - c.v0) * sizeof(sh::McVertexGpu), kSlack)},
-        {sh::kMcBindingTriangles, &*triangles_buf, c.t0 * 12, std::max<VkDeviceSize>((c.t1 - c.t0) * 12, kSlack)}};
-    auto sv = emit_pool->allocate_storage_set(ctx, pipes->emit_vertices, std::span<const gpu::StorageBinding>(b, 10));
+        {sh::kMcBindingTriangles, &*triangles_buf, c.t0 * 12, std::max<VkDeviceSize>((c.t1 - c.t0) * 12, kSlack)},
+        {sh::kMcBindingKeys1, &*keys1_buf}};
+    auto sv = emit_pool->allocate_storage_set(ctx, pipes->emit_vertices, std::span<const gpu::StorageBinding>(b, 12));
     if (!sv) return sv.error();
-    auto stri = emit_pool->allocate_storage_set(ctx, pipes->emit_triangles, std::span<const gpu::StorageBinding>(b, 10));
+    auto stri = emit_pool->allocate_storage_set(ctx, pipes->emit_triangles, std::span<const gpu::StorageBinding>(b, 12));
     if (!stri) return stri.error();
     sets.emplace_back(*sv, *stri);
   }

@@ -63,6 +63,10 @@ struct McMode {
   bool skin = true;
   std::array<bool, 256> wanted{};  // labels mode
 };
+// Where a vertex sits along its edge (0: start, 1: end) from the 27-voxel membership counts n0, n1 of the
+// edge's ends: the 1/2 level of the box-filtered membership, kept within [kMinCrossing, 1 - kMinCrossing].
+inline constexpr double kMinCrossing = 0.1;  // = kMcMinCrossing of shaders/sonovox_shared.h
+double edge_crossing(int n0, int n1);
 McCounts count_block(const BrickSet& bricks, uint32_t block, const McMode& mode);
 // Emits one block's vertices (keys ascending) and triangles; a triangle's vertex in another block is
 // given as (owner block, key) and resolved by `resolve`.
@@ -102,5 +106,9 @@ void greedy_rectangles(std::vector<uint16_t>& mask, int size,
                        const std::function<void(int, int, int, int, uint16_t)>& out);
 
 McMode make_mode(const LayerSelection& selection);
+
+// Tests only: when non-zero, the GPU mesher emits its outputs in chunks of at most this many bytes per
+// binding instead of the device's storage-buffer range (so small grids exercise the chunking).
+uint64_t& gpu_output_chunk_bytes_for_tests();
 
 }  // namespace sonovox::mesh_internal

@@ -12,6 +12,8 @@
 #define TINYGLTF_NO_EXTERNAL_IMAGE
 #include <tiny_gltf.h>
 
+#include <glm/common.hpp>
+
 #include "core/atomic_file.h"
 #include "mesh/mesh_internal.h"
 

@@ -141,7 +141,7 @@ std::vector<FaceRect> exposed_faces(const LabelVolume& volume, const McMode& mod
   const std::vector<Region> regions = regions_of(tree, mode);
   std::vector<std::vector<FaceRect>> per_region(regions.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, regions.size(), 256), [&](const tbb::blocked_range<size_t>& rr) {
-    auto acc = tree.getConstAccessor();
+    openvdb::tree::ValueAccessor<const LabelTree> acc(tree);
     std::vector<uint16_t> mask;
     for (size_t ri = rr.begin(); ri != rr.end(); ++ri) {
       auto& out = per_region[ri];
@@ -178,7 +178,7 @@ std::array<uint64_t, 256> count_faces(const LabelVolume& volume, const McMode& m
   const std::vector<Region> regions = regions_of(tree, mode);
   tbb::enumerable_thread_specific<std::array<uint64_t, 256>> counts([] { return std::array<uint64_t, 256>{}; });
   tbb::parallel_for(tbb::blocked_range<size_t>(0, regions.size(), 256), [&](const tbb::blocked_range<size_t>& rr) {
-    auto acc = tree.getConstAccessor();
+    openvdb::tree::ValueAccessor<const LabelTree> acc(tree);
     std::vector<uint16_t> mask;
     auto& local = counts.local();
     for (size_t ri = rr.begin(); ri != rr.end(); ++ri) {

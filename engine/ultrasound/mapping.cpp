@@ -1,6 +1,8 @@
 // TranslationMapping: a rigidly moved body as a real GPU mapping pass (us_map_translate.comp).
-#include "sonovox/shaders/us_map_translate_comp.h"
+#include <cstdint>
+
 #include "sonovox/ultrasound/scanner.h"
+#include "sonovox/shaders/us_map_translate_comp.h"
 
 namespace sonovox {
 

@@ -46,6 +46,21 @@ AxialKernel axial_kernel(const ProbeDesc& p) {
   return k;
 }
 
+std::vector<float> lateral_weights(const ProbeDesc& p) {
+  const uint32_t stride = gpu::shader::kUsLateralStride;
+  std::vector<float> w(size_t(p.samples) * stride, 0.0f);
+  const double s0 = lateral_sigma0_mm(p), zr = rayleigh_range_mm(p);
+  for (uint32_t j = 0; j < p.samples; ++j) {
+    const double z = (j + 0.5) * display_sample_mm(p);
+    const double dz = (z - p.focal_depth_mm) / zr;
+    const double sigma = std::max(s0 * std::sqrt(1.0 + dz * dz) / line_spacing_mm(p, z), 0.25);
+    const int half = std::min(int(std::ceil(3.0 * sigma)), int(gpu::shader::kUsMaxLateralHalf));
+    for (int t = 0; t <= half; ++t) w[size_t(j) * stride + t] = float(std::exp(-0.5 * t * t / (sigma * sigma)));
+    w[size_t(j) * stride + stride - 1] = float(half);
+  }
+  return w;
+}
+
 gpu::shader::UsParams make_params(const ProbeDesc& p, const ProbeFrame& f, const glm::dvec3& origin, double voxel_mm) {
   gpu::shader::UsParams u{};
   u.position_mm = glm::vec4(glm::vec3(f.position_mm), 1.0f);

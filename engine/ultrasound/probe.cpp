@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <glm/geometric.hpp>
+
 #include "sonovox/volume/label_volume.h"
 
 namespace sonovox {

@@ -19,7 +19,8 @@ namespace usi = ultrasound_internal;
 
 namespace {
 
-enum Stage { kPoints, kSample, kLine, kAxial, kLateral, kScanConvert, kStageCount };
+// kSampleInline: us_sample with inline_points (identity mapping); it is not a stage of its own.
+enum Stage { kPoints, kSample, kLine, kAxial, kLateral, kScanConvert, kSampleInline, kStageCount };
 
 struct KernelDesc {
   std::span<const uint32_t> spirv;
@@ -29,12 +30,13 @@ struct KernelDesc {
 
 const KernelDesc kKernels[kStageCount] = {
     {kUsPointsCompSpv, 2, "us_points"}, {kUsSampleCompSpv, 5, "us_sample"},   {kUsLineCompSpv, 4, "us_line"},
-    {kUsAxialCompSpv, 4, "us_axial"},   {kUsLateralCompSpv, 4, "us_lateral"}, {kUsScanConvertCompSpv, 4, "us_scan_convert"},
+    {kUsAxialCompSpv, 4, "us_axial"},   {kUsLateralCompSpv, 5, "us_lateral"}, {kUsScanConvertCompSpv, 4, "us_scan_convert"},
+    {kUsSampleCompSpv, 5, "us_sample_inline"},
 };
 
 // Buffer sizes of one configuration; buffers are made again when any changes.
 struct Shape {
-  uint64_t points = 0, samples = 0, bins = 0, pixels = 0;
+  uint64_t points = 0, samples = 0, bins = 0, pixels = 0, display_samples = 0;
   bool operator==(const Shape&) const = default;
 };
 
@@ -56,7 +58,7 @@ struct Scanner::Impl {
   VkDescriptorSet sets[kStageCount] = {};
   gpu::TimestampPool timer;
   Shape shape;
-  gpu::Buffer points, samples, iq_a, iq_b, line_labels, envelope, log_image, pixels;
+  gpu::Buffer points, samples, iq_a, iq_b, line_labels, envelope, log_image, pixels, weights;
   std::shared_ptr<PointMapping> mapping = std::make_shared<IdentityMapping>();
 
   Status ensure_buffers(const Shape& s);
@@ -105,7 +107,7 @@ Result<Scanner> Scanner::create(gpu::Context& ctx, const LabelVolume& body) {
     auto pipe = gpu::ComputePipeline::create(ctx, {.spirv = kKernels[s].spirv,
                                                    .storage_buffer_count = kKernels[s].bindings,
                                                    .push_constant_size = sizeof(shader::UsPush),
-                                                   .specialization = {shader::kUsLocalSize},
+                                                   .specialization = {shader::kUsLocalSize, s == kSampleInline},
                                                    .debug_name = kKernels[s].name});
     if (!pipe) return pipe.error();
     impl->pipes[s] = std::move(*pipe);
@@ -131,6 +133,7 @@ Status Scanner::Impl::ensure_buffers(const Shape& s) {
       {&envelope, s.bins * 4, gpu::MemoryKind::HostVisible, "us envelope"},
       {&log_image, s.bins * 4, gpu::MemoryKind::DeviceLocal, "us log image"},
       {&pixels, s.pixels * 4, gpu::MemoryKind::HostVisible, "us pixels"},
+      {&weights, s.display_samples * shader::kUsLateralStride * 4, gpu::MemoryKind::HostVisible, "us lateral weights"},
   };
   shape = {};
   if (Status st = pool.reset(); !st) return st;
@@ -146,8 +149,9 @@ Status Scanner::Impl::ensure_buffers(const Shape& s) {
       {{0, &params}, {1, &grid}, {2, &tissues}, {3, &points}, {4, &samples}},
       {{0, &params}, {1, &samples}, {2, &iq_a}, {3, &line_labels}},
       {{0, &params}, {1, &taps}, {2, &iq_a}, {3, &iq_b}},
-      {{0, &params}, {1, &iq_b}, {2, &envelope}, {3, &log_image}},
+      {{0, &params}, {1, &iq_b}, {2, &envelope}, {3, &log_image}, {4, &weights}},
       {{0, &params}, {1, &log_image}, {2, &line_labels}, {3, &pixels}},
+      {{0, &params}, {1, &grid}, {2, &tissues}, {3, &points}, {4, &samples}},
   };
   for (int k = 0; k < kStageCount; ++k) {
     auto set = pool.allocate_storage_set(*ctx, pipes[k], bindings[k]);
@@ -161,11 +165,17 @@ Status Scanner::Impl::ensure_buffers(const Shape& s) {
 Status Scanner::Impl::record(VkCommandBuffer cmd, const shader::UsParams& u) {
   const uint32_t counts[kStageCount] = {
       uint32_t(shape.points), uint32_t(shape.samples), u.lines,
-      uint32_t(shape.bins),   uint32_t(shape.bins),    uint32_t(shape.pixels)};
-  const char* labels[kStageCount] = {"points", "sample", "line", "axial", "lateral", "scan_convert"};
+      uint32_t(shape.bins),   uint32_t(shape.bins),    uint32_t(shape.pixels), uint32_t(shape.samples)};
+  const char* labels[kStageCount] = {"points", "sample", "line", "axial", "lateral", "scan_convert", "sample"};
+  const bool fused = mapping->is_identity();
   timer.reset(cmd);
   auto run = [&](int k) -> Status {
+    if (k == kSample && fused) k = kSampleInline;
     const uint32_t scope = timer.begin(cmd, labels[k]);
+    if ((k == kPoints && fused)) {  // the points are computed inside us_sample
+      timer.end(cmd, scope);
+      return ok_status();
+    }
     pipes[k].bind(cmd);
     pipes[k].bind_set(cmd, sets[k]);
     auto n = gpu::dispatch_1d(*ctx, cmd, pipes[k], counts[k], shader::kUsLocalSize);
@@ -181,7 +191,7 @@ Status Scanner::Impl::record(VkCommandBuffer cmd, const shader::UsParams& u) {
   }
   timer.end(cmd, scope);
   gpu::compute_barrier(cmd);
-  for (int k = kSample; k < kStageCount; ++k) {
+  for (int k = kSample; k <= kScanConvert; ++k) {
     if (Status st = run(k); !st) return st;
   }
   return ok_status();
@@ -196,11 +206,13 @@ Result<UltrasoundFrame> Scanner::scan(const ProbeDesc& probe, const ProbePlaceme
   f.fan = fan_geometry(probe);
   const shader::UsParams u = usi::make_params(probe, f.frame, m.origin_mm, m.voxel_mm);
   const Shape shape{uint64_t(u.lines) * u.phys_samples * u.elevation_samples, uint64_t(u.lines) * u.phys_samples,
-                    uint64_t(u.lines) * u.samples, uint64_t(u.image_width) * u.image_height};
+                    uint64_t(u.lines) * u.samples, uint64_t(u.image_width) * u.image_height, u.samples};
   if (Status st = m.ensure_buffers(shape); !st) return st.error();
   std::memcpy(m.params.mapped(), &u, sizeof(u));
   const usi::AxialKernel kernel = usi::axial_kernel(probe);
   std::memcpy(m.taps.mapped(), kernel.taps.data(), kernel.taps.size() * sizeof(glm::vec2));
+  const std::vector<float> weights = usi::lateral_weights(probe);
+  std::memcpy(m.weights.mapped(), weights.data(), weights.size() * sizeof(float));
   if (Status st = m.ctx->submit_and_wait([&](VkCommandBuffer cmd) { return m.record(cmd, u); }); !st) {
     return st.error();
   }

@@ -50,6 +50,11 @@ struct AxialKernel {
 };
 AxialKernel axial_kernel(const ProbeDesc& probe);
 
+// The lateral PSF per display sample: kUsLateralStride floats each, weights exp(-t^2 / 2 sigma^2) for
+// t = 0..half (sigma in lines: the Gaussian beam's sigma at that depth over the line spacing), the last
+// float = half.
+std::vector<float> lateral_weights(const ProbeDesc& probe);
+
 // The kernels' parameter block. `volume_origin_mm` / `voxel_mm`: the label grid's index frame.
 gpu::shader::UsParams make_params(const ProbeDesc& probe, const ProbeFrame& frame, const glm::dvec3& volume_origin_mm,
                                   double voxel_mm);

@@ -61,9 +61,9 @@ constexpr std::array<std::array<double, 5>, 16> kTorsoKnots = {{
     {1220, 0, 114, 150, 2.3},    // lower ribs
     {1290, 0, 120, 151, 2.4},    // chest at the nipples
     {1350, -4, 118, 155, 2.6},   // armpits
-    {1400, -10, 105, 166, 2.9},  // shoulder girdle
-    {1440, -16, 88, 162, 2.9},
-    {1470, -18, 72, 120, 2.4},   // trapezius slope
+    {1400, -10, 105, 164, 2.8},  // shoulder girdle
+    {1440, -16, 88, 150, 2.6},
+    {1470, -18, 72, 112, 2.3},   // trapezius slope
     {1500, -16, 60, 65, 2.0},    // base of the neck
     {1520, -16, 55, 55, 2.0},
 }};
@@ -349,6 +349,7 @@ void body_outline(Builder& b) {
   b.begin_part(0);
   b.outline(special(Shape::Torso), 0, -1);
   for (double s : {-1.0, 1.0}) b.outline(ell({-52, s * 72, 905}, {62, 78, 85}), 35, 24);  // buttocks
+  for (double s : {-1.0, 1.0}) b.outline(ell({-12, s * 150, 1418}, {58, 52, 42}), 30, 7);  // shoulders
   b.outline(cone({-15, 0, 1440}, {-12, 0, 1595}, 60, 52), 35, 6);                          // neck
   b.outline(ell({-8, 0, 1660}, {100, 78, 90}), 25, 3.5);                                   // cranium
   b.outline(ell({30, 0, 1588}, {65, 66, 70}), 25, 5);                                      // face
@@ -363,8 +364,8 @@ void body_outline(Builder& b) {
     b.outline(ell(j.shoulder + dvec3(0, s * 6, 8), {50, 46, 60}), 0, 7);  // deltoid
     b.outline(cone(j.shoulder + dvec3(0, 0, -15), j.elbow, 45, 37), 30, 8);
     const dvec3 mid = j.elbow + 0.33 * (j.wrist - j.elbow);
-    b.outline(cone(j.elbow, mid, 37, 39), 12, 5);
-    b.outline(cone(mid, j.wrist, 39, 26), 12, 5);
+    b.outline(cone(j.elbow, mid, 37, 39), 6, 5);  // chained cones join smoothly: small blends
+    b.outline(cone(mid, j.wrist, 39, 26), 6, 5);
     const glm::dmat3 hf = hand_frame(j);
     const dvec3 along = hf[2], ant = hf[0];
     b.outline(rotate(box(j.wrist + along * 55.0, {40, 14, 55}, 10), hf), 12, 3);  // palm
@@ -381,11 +382,10 @@ void body_outline(Builder& b) {
   for (double s : {-1.0, 1.0}) {  // legs
     const LegJoints j = leg_joints(s);
     b.begin_part(25);
-    b.outline(cone({-5, s * 96, 870}, j.knee + dvec3(0, 0, 30), 82, 54), 0, 11);  // thigh
-    b.outline(cone(j.knee + dvec3(0, 0, 30), j.knee + dvec3(0, 0, -30), 54, 49), 25, 6);
-    b.outline(cone(j.knee + dvec3(0, 0, -30), {-8, s * 103, 370}, 49, 54), 25, 7);  // calf
-    b.outline(cone({-8, s * 103, 370}, {-14, s * 106, 160}, 54, 33), 25, 7);
-    b.outline(cone({-14, s * 106, 160}, j.ankle, 33, 31), 20, 5);
+    b.outline(cone({-5, s * 96, 870}, j.knee + dvec3(0, 0, -10), 82, 51), 0, 11);  // thigh
+    b.outline(cone(j.knee + dvec3(0, 0, -10), {-8, s * 103, 370}, 51, 53), 6, 7);  // calf
+    b.outline(cone({-8, s * 103, 370}, {-14, s * 106, 160}, 53, 33), 6, 7);
+    b.outline(cone({-14, s * 106, 160}, j.ankle, 33, 31), 6, 5);
     b.outline(ell({-30, s * 108, 38}, {36, 33, 38}), 25, 8);  // heel
     b.outline(rotate(box({55, s * 112, 28}, {96, 44, 32}, 18), frame({1, 0, -0.14}, {0, 1, 0})), 25, 4);
     b.outline(box({168, s * 116, 14}, {42, 45, 14}, 11), 15, 3);  // toes

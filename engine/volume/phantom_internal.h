@@ -9,6 +9,7 @@
 //    of an analytic shape, optionally clipped (inside the torso wall, above the diaphragm...). The last one
 //    that contains a point wins; skin always wins over all of them.
 // Everything is analytic and deterministic: the label of a point depends on the point only.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>

@@ -7,7 +7,11 @@ if(TARGET sonovox_gpu AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_gpu.cpp)
 endif()
 # Commands of later subsystems: plugins/cli/cmd_<name>.cpp defining `int cmd_<name>(int, char**)`,
 # linked with the subsystem's library sonovox_<lib>.
-foreach(pair "mesh:mesh" "scan:ultrasound")
+set(_cmds)
+if(SONOVOX_WITH_SUBSYSTEMS)
+  set(_cmds "mesh:mesh" "scan:ultrasound")
+endif()
+foreach(pair ${_cmds})
   string(REPLACE ":" ";" pair ${pair})
   list(GET pair 0 cmd)
   list(GET pair 1 lib)

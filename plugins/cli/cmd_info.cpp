@@ -62,8 +62,10 @@ void print_text(const nlohmann::json& j) {
             << "memory        " << j["memory_bytes"].get<uint64_t>() / 1e6 << " MB\n"
             << "load          " << j["load_seconds"] << " s\n"
             << "labels\n";
-  for (auto& [gray, count] : j["labels"].items()) {
-    std::cout << "  " << gray << "\t" << j["label_names"][gray].get<std::string>() << "\t" << count << "\n";
+  for (int g = 1; g < 256; ++g) {  // numeric order (JSON objects sort their keys as text)
+    const std::string key = std::to_string(g);
+    if (!j["labels"].contains(key)) continue;
+    std::cout << "  " << key << "\t" << j["label_names"][key].get<std::string>() << "\t" << j["labels"][key] << "\n";
   }
 }
 

@@ -1,6 +1,5 @@
 // The real AustinMan stacks from ../shared: exact voxel counts per label, through the library and the CLI.
 #include <array>
-#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -10,6 +9,7 @@
 
 #include "sonovox/volume/png_stack.h"
 #include "sonovox/volume/vdb_io.h"
+#include "run_command.h"
 #include "test_support.h"
 
 using namespace sonovox;
@@ -35,14 +35,9 @@ std::map<int, uint64_t> expected_counts(const std::string& shared) {
 }
 
 std::string run(const std::string& cmd, int* status) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  *status = pclose(p);
-  return out;
+  auto r = test::run_command(cmd);
+  *status = r.exit_code;
+  return r.out;
 }
 
 void check_info_json(const nlohmann::json& j, const std::map<int, uint64_t>& want) {

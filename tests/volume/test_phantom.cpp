@@ -145,8 +145,10 @@ TEST_CASE("phantom stands on z = 0, is adult-sized and centred", "[phantom]") {
   CHECK(std::abs(c.x) < 20);
   CHECK(std::abs(c.y) < 20);
   // Nothing below the soles: the floor is air.
+  int below_floor = 0;
   for (double x = -100; x <= 250; x += 5)
-    for (double y = -200; y <= 200; y += 5) CHECK(phantom_label_at({x, y, -0.5}) == gray::ExternalAir);
+    for (double y = -200; y <= 200; y += 5) below_floor += phantom_label_at({x, y, -0.5}) != gray::ExternalAir;
+  CHECK(below_floor == 0);
   // Body volume of a ~70 kg adult: 55-85 litres.
   const double litres = double(s.body) * 64.0 / 1e6;
   CHECK(litres > 55);
@@ -289,6 +291,18 @@ TEST_CASE("phantom arms and thighs are apart from the trunk", "[phantom]") {
       CHECK(widest >= 10);
     }
   }
+  // Hands beside the thighs: any body run after the thigh (a hand) is 10 mm or more away from it.
+  for (double z = s.body_lo.z + 0.39 * height; z <= s.body_lo.z + 0.49 * height; z += 20) {
+    for (double side : {-1.0, 1.0}) {
+      for (double x = -100; x <= 150; x += 5) {
+        const std::vector<Run> runs = runs_along_y(x, z, 0, side * 400, 0.5);
+        INFO("hand z " << z << " x " << x << " side " << side);
+        for (size_t i = 1; i + 1 < runs.size(); ++i) {
+          if (runs[i].air && !runs[i - 1].air && !runs[i + 1].air) CHECK(std::abs(runs[i].to - runs[i].from) >= 10);
+        }
+      }
+    }
+  }
   // Thighs: an air gap between them at mid-thigh.
   for (double zf : {0.33, 0.38, 0.42}) {
     const double z = s.body_lo.z + zf * height;
@@ -382,7 +396,7 @@ TEST_CASE("make_phantom samples phantom_label_at at voxel centres", "[phantom]")
   CHECK(std::fmod(std::abs(o.y), 8.0) == 0.0);
   CHECK(std::fmod(std::abs(o.z), 8.0) == 0.0);
   CHECK(vol.metadata().source == "sonovox procedural phantom");
-  CHECK(vol.metadata().provenance.find("8") != std::string::npos);
+  CHECK(vol.metadata().provenance.find("voxel 8 mm") != std::string::npos);
   CHECK(vol.tissues().size() == sonovox::TissueTable::builtin().size());
   CHECK(progress_calls > 0);
   CHECK(last_done == total);

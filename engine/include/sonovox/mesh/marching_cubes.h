@@ -1,8 +1,9 @@
 #pragma once
 // Marching cubes over the sparse label grid: the skin (body vs external air) or tissue surfaces (every
-// selected label in one pass). The corner values are the voxel centres' membership (1 inside, 0 outside)
-// and the iso-value 0.5, so each vertex sits at the middle of its cube edge. One vertex per intersected
-// cube edge and surface (an indexed, welded mesh), normals from the membership gradient.
+// selected label in one pass). A cube corner is inside when its voxel belongs to the surface's set (the
+// case); the vertex on a crossed edge is placed where the 3x3x3 box-filtered membership crosses 1/2
+// (interpolated between the edge's ends). One vertex per crossed cube edge and surface (an indexed,
+// welded mesh), normals from the membership gradient.
 //
 // The 256-case table is generated from one face rule (on an ambiguous face the two inside corners are
 // kept apart) that both cubes sharing a face apply alike, so surfaces have no holes: the skin of a body

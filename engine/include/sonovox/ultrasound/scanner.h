@@ -6,7 +6,8 @@
 //
 // Stages (one compute kernel each, GPU time of each in UltrasoundFrame::stages):
 //   points   posed-space sample points (line, physical sample, elevation sample)  us_points.comp
-//   mapping  posed -> rest point mapping, a pluggable PointMapping (identity by default)
+//   mapping  posed -> rest point mapping, a pluggable PointMapping (identity by default; with the
+//            identity both run inside the sample kernel and these two stages read ~0 ms)
 //   sample   label + acoustic properties + rest-space scatterers, elevation-averaged us_sample.comp
 //   line     along-line attenuation, reflection, transmission, time of flight    us_line.comp
 //   axial    axial PSF (Gaussian-modulated cosine, analytic form)                us_axial.comp
@@ -35,6 +36,9 @@ class PointMapping {
  public:
   virtual ~PointMapping() = default;
   virtual const char* name() const = 0;
+  // True when rest == posed: the scanner then computes the points inside the sample kernel (no points
+  // pass, no points buffer traffic; the same result).
+  virtual bool is_identity() const { return false; }
   virtual Status record(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::Buffer& points, uint32_t count) = 0;
 };
 
@@ -42,6 +46,7 @@ class PointMapping {
 class IdentityMapping final : public PointMapping {
  public:
   const char* name() const override { return "identity"; }
+  bool is_identity() const override { return true; }
   Status record(gpu::Context&, VkCommandBuffer, const gpu::Buffer&, uint32_t) override { return ok_status(); }
 };
 

@@ -28,6 +28,7 @@ struct TissueProperties {
 
 class TissueTable {
  public:
+  TissueTable() { index_.fill(-1); }
   // Parses the TSV format of assets/tissues.tsv. `origin` names the text in error messages
   // (a path, or "<built-in>"); errors give the line and column.
   static Result<TissueTable> parse(std::string_view tsv, const std::string& origin);
@@ -45,7 +46,7 @@ class TissueTable {
 
  private:
   std::vector<TissueProperties> entries_;
-  std::array<int16_t, 256> index_{};  // gray -> entry index, -1 if absent
+  std::array<int16_t, 256> index_;  // gray -> entry index, -1 if absent
 };
 
 }  // namespace sonovox

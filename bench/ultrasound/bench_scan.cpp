@@ -1,0 +1,97 @@
+// Frames per second of the ultrasound pass on the built-in phantom (2 mm), as JSON on stdout:
+//   bench_scan [--frames N] [--lines L] [--samples S] [--image W]
+// Modes, measured in the same run, alternating frame by frame so machine load hits both alike:
+//   static   rest-pose body, identity mapping (the product's path today)
+//   mapped   a per-sample GPU mapping pass (TranslationMapping, breathing-like 2 s period motion) in
+//            place of the rig's inverse skinning, which has not landed: the cost of a mapping stage
+// Each frame moves the probe a little (a trainee sweeping) and reads the image back; the envelope is
+// not read back. Wall time per frame = scan() call (upload of parameters, submit, wait, readback).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sonovox/ultrasound/scanner.h"
+#include "sonovox/volume/phantom.h"
+
+using namespace sonovox;
+
+namespace {
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 30;
+  ProbeDesc probe = probe_preset(ProbeType::Convex);
+  probe.lines = 256;
+  probe.samples = 1024;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    const int v = std::atoi(argv[i + 1]);
+    if (a == "--frames") frames = v;
+    else if (a == "--lines") probe.lines = uint32_t(v);
+    else if (a == "--samples") probe.samples = uint32_t(v);
+    else if (a == "--image") probe.image_width = probe.image_height = uint32_t(v);
+    else { std::cerr << "unknown option " << a << "\n"; return 2; }
+  }
+  auto body = make_phantom({.voxel_mm = 2.0});
+  if (!body) { std::cerr << body.error().message << "\n"; return 1; }
+  auto ctx = gpu::Context::create({.validation = false});
+  if (!ctx) { std::cerr << ctx.error().message << "\n"; return 1; }
+  auto scanner = Scanner::create(*ctx, *body);
+  if (!scanner) { std::cerr << scanner.error().message << "\n"; return 1; }
+  auto moved = TranslationMapping::create(*ctx);
+  if (!moved) { std::cerr << moved.error().message << "\n"; return 1; }
+  std::shared_ptr<TranslationMapping> mapping = std::move(*moved);
+  auto identity = std::make_shared<IdentityMapping>();
+
+  const ProbePlacement base{.position_mm = {118, -70, 1150}, .beam = {-1, 0, 0}, .lateral = {0, 0, 1}};
+  struct Mode { std::string name; std::vector<double> wall_ms; std::map<std::string, std::vector<double>> stage_ms; };
+  Mode modes[2] = {{"static", {}, {}}, {"mapped", {}, {}}};
+  for (int f = -3; f < frames; ++f) {  // 3 warm-up frames
+    for (int m = 0; m < 2; ++m) {
+      ProbePlacement at = base;
+      at.position_mm.z += 0.2 * f;  // sweeping
+      if (m == 1) {
+        mapping->offset_mm = {0.0, 0.0, 8.0 * std::sin(2 * 3.14159265 * f / 60.0)};  // 2 s breath at 30 fps
+        scanner->set_mapping(mapping);
+      } else {
+        scanner->set_mapping(identity);
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      auto frame = scanner->scan(probe, at, {.read_envelope = false});
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (!frame) { std::cerr << frame.error().message << "\n"; return 1; }
+      if (f < 0) continue;
+      modes[m].wall_ms.push_back(ms);
+      for (const StageTime& s : frame->stages) modes[m].stage_ms[s.stage].push_back(s.gpu_ms);
+    }
+  }
+  nlohmann::json j;
+  j["device"] = ctx->info().name;
+  j["lines"] = probe.lines;
+  j["samples"] = probe.samples;
+  j["image"] = {probe.image_width, probe.image_height};
+  j["elevation_samples"] = probe.elevation_samples;
+  j["frames"] = frames;
+  for (const Mode& m : modes) {
+    const double wall = median(m.wall_ms);
+    nlohmann::json stages = nlohmann::json::object();
+    double gpu = 0;
+    for (const auto& [name, v] : m.stage_ms) {
+      stages[name] = median(v);
+      gpu += median(v);
+    }
+    j[m.name] = {{"median_frame_ms", wall}, {"fps", 1000.0 / wall}, {"median_gpu_ms", stages}, {"sum_gpu_ms", gpu}};
+  }
+  std::cout << j.dump(2) << "\n";
+  return 0;
+}

@@ -1,0 +1,117 @@
+// The `sonovox` command: JSON fields, exit codes, error messages on stderr, nothing half-written.
+#include <fstream>
+
+#include <catch2/catch_test_macros.hpp>
+#include <catch2/matchers/catch_matchers_string.hpp>
+#include <nlohmann/json.hpp>
+
+#include "run_command.h"
+#include "sonovox/volume/phantom.h"
+#include "sonovox/volume/png_stack.h"
+#include "sonovox/volume/slice.h"
+#include "test_support.h"
+
+using namespace sonovox;
+using Catch::Matchers::ContainsSubstring;
+using test::cli;
+using test::run_command;
+
+TEST_CASE("info phantom:8 --json has the documented fields and matches the library") {
+  auto r = run_command(cli() + " info phantom:8 --json");
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"dims", "voxel_mm", "active_voxels", "labels", "memory_bytes", "load_seconds", "origin_mm",
+                          "bbox_mm"}) {
+    INFO(key);
+    CHECK(j.contains(key));
+  }
+  auto v = make_phantom({.voxel_mm = 8.0});
+  REQUIRE(v.ok());
+  CHECK(j["active_voxels"].get<uint64_t>() == v->active_voxels());
+  CHECK(j["voxel_mm"].get<double>() == 8.0);
+  uint64_t sum = 0;
+  for (auto& [gray, count] : j["labels"].items()) sum += count.get<uint64_t>();
+  CHECK(sum == v->active_voxels());
+  const auto d = v->active_bbox().dims();
+  CHECK(j["dims"] == nlohmann::json::array({d.x, d.y, d.z}));
+  // bbox_mm is the outer faces of the active voxels: its extent is dims * voxel size.
+  CHECK(j["bbox_mm"][1][2].get<double>() - j["bbox_mm"][0][2].get<double>() == d.z * 8.0);
+}
+
+TEST_CASE("bad bodies and arguments exit non-zero with a message on stderr") {
+  auto missing = run_command(cli() + " info /no/such/body 2>&1");
+  CHECK(missing.exit_code == 3);
+  CHECK_THAT(missing.out, ContainsSubstring("/no/such/body") && ContainsSubstring("no such file"));
+
+  auto voxel = run_command(cli() + " info phantom:abc 2>&1");
+  CHECK(voxel.exit_code == 2);
+  CHECK_THAT(voxel.out, ContainsSubstring("'abc' is not a number"));
+
+  auto option = run_command(cli() + " info phantom --frobnicate 2>&1");
+  CHECK(option.exit_code == 2);
+  CHECK_THAT(option.out, ContainsSubstring("unknown option '--frobnicate'"));
+
+  auto command = run_command(cli() + " frobnicate 2>&1");
+  CHECK(command.exit_code == 2);
+  CHECK_THAT(command.out, ContainsSubstring("unknown command"));
+}
+
+TEST_CASE("convert refuses a non-.vdb output and leaves nothing in an unwritable place") {
+  test::ScratchDir dir("cli_convert");
+  auto ext = run_command(cli() + " convert phantom:8 " + dir.file("out.png") + " 2>&1");
+  CHECK(ext.exit_code == 2);
+  CHECK_THAT(ext.out, ContainsSubstring("must end in .vdb"));
+  auto nodir = run_command(cli() + " convert phantom:8 " + dir.file("missing/out.vdb") + " 2>&1");
+  CHECK(nodir.exit_code == 4);
+  CHECK(dir.entries().empty());
+  auto ok = run_command(cli() + " convert phantom:8 " + dir.file("p.vdb") + " 2>&1");
+  CHECK(ok.exit_code == 0);
+  auto info = run_command(cli() + " info " + dir.file("p.vdb") + " --json");
+  REQUIRE(info.exit_code == 0);
+  auto direct = run_command(cli() + " info phantom:8 --json");
+  REQUIRE(direct.exit_code == 0);
+  const auto a = nlohmann::json::parse(info.out), b = nlohmann::json::parse(direct.out);
+  CHECK(a["labels"] == b["labels"]);
+  CHECK(a["bbox_mm"] == b["bbox_mm"]);
+  CHECK(dir.entries() == std::vector<std::string>{"p.vdb"});
+}
+
+TEST_CASE("slice writes the exact label at each pixel centre") {
+  test::ScratchDir dir("cli_slice");
+  const std::string out = dir.file("labels.png"), color = dir.file("color.png");
+  auto r = run_command(cli() + " slice phantom:4 --origin 0,0,1000 --normal 0,0.3,-1 --up 1,0,0 --size 90,70 "
+                       "--pixel-mm 3 --out " + out + " --color " + color + " 2>&1");
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
+  std::ifstream f(out, std::ios::binary);
+  const std::vector<uint8_t> bytes{std::istreambuf_iterator<char>(f), {}};
+  auto png = decode_png_slice(bytes.data(), bytes.size(), out);
+  REQUIRE(png.ok());
+  auto v = make_phantom({.voxel_mm = 4.0});
+  REQUIRE(v.ok());
+  SliceDesc d{{0, 0, 1000}, {0, 0.3, -1}, {1, 0, 0}, 90, 70, 3.0};
+  auto img = sample_slice(*v, d);
+  REQUIRE(img.ok());
+  CHECK(png->width == 90);
+  CHECK(png->height == 70);
+  CHECK(png->pixels == img->labels);
+  size_t body = 0;
+  for (uint8_t l : img->labels) body += l != 0;
+  CHECK(body > img->labels.size() / 4);  // the plane cuts through the trunk
+
+  auto bad = run_command(cli() + " slice phantom:8 --normal 0,0,1 --up 0,0,2 --out " + dir.file("x.png") + " 2>&1");
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.out, ContainsSubstring("parallel"));
+  auto nan = run_command(cli() + " slice phantom:8 --origin 0,nan,0 --out " + dir.file("x.png") + " 2>&1");
+  CHECK(nan.exit_code == 2);
+  CHECK_THAT(nan.out, ContainsSubstring("--origin"));
+}
+
+TEST_CASE("info --gpu reports the device and driver") {
+  auto r = run_command(cli() + " info --gpu --json");
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK_FALSE(j["selected"]["name"].get<std::string>().empty());
+  CHECK(j["selected"].contains("driver_name"));
+  CHECK(j["devices"].size() >= 1);
+}
