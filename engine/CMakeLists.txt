@@ -28,12 +28,4 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gpu/CMakeLists.txt)
 endif()
 
 # Later subsystems, each with its own CMakeLists.txt (library sonovox_<name>).
-set(_subs)
-if(SONOVOX_WITH_SUBSYSTEMS)
-  set(_subs mesh ultrasound rig render)
-endif()
-foreach(sub ${_subs})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
-endforeach()
+sonovox_add_subsystem_dirs()

@@ -3,7 +3,7 @@
 # Test-only kernels (test_fill.comp, test_saxpy.comp) live here too, but are registered by
 # tests/gpu/CMakeLists.txt as `sonovox_gpu_test_shaders`.
 set(SONOVOX_ENGINE_SHADERS)
-foreach(shader nano_sample.comp)
+foreach(shader nano_sample.comp nano_sample_bda.comp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${shader})
     list(APPEND SONOVOX_ENGINE_SHADERS ${CMAKE_CURRENT_SOURCE_DIR}/${shader})
   endif()

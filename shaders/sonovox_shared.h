@@ -139,6 +139,14 @@ struct NanoSamplePush {
   DispatchBase dispatch;
 };
 
+// nano_sample_bda.comp: the same through the grid's buffer device address (grids of any size).
+SVX_CONST(uint, kNanoSampleBdaBindingPoints, 0u);  // ivec4 index coordinates
+SVX_CONST(uint, kNanoSampleBdaBindingOut, 1u);     // uint labels
+struct NanoSampleBdaPush {
+  DispatchBase dispatch;
+  uvec4 grid_address;  // .xy = the grid buffer's VkDeviceAddress (low, high); .zw unused
+};
+
 // --- tests/gpu: test_fill.comp (out[i] = f(i)) and test_saxpy.comp (out[i] = a[i] * scale + b[i] + bias) --
 SVX_CONST(uint, kTestFillBindingOut, 0u);    // uint values
 SVX_CONST(uint, kTestSaxpyBindingA, 0u);     // uint inputs

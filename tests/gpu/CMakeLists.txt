@@ -31,7 +31,7 @@ catch_discover_tests(test_gpu DISCOVERY_MODE PRE_TEST TEST_PREFIX "gpu: "
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_nano_sample.cpp AND TARGET sonovox_volume AND TARGET sonovox_shaders)
   add_executable(test_gpu_nano test_nano_sample.cpp)
   target_include_directories(test_gpu_nano PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(test_gpu_nano PRIVATE sonovox_gpu sonovox_volume sonovox_shaders Catch2::Catch2WithMain)
+  target_link_libraries(test_gpu_nano PRIVATE sonovox_gpu sonovox_volume sonovox_shaders sonovox_test_common)
   catch_discover_tests(test_gpu_nano DISCOVERY_MODE PRE_TEST TEST_PREFIX "gpu: "
     PROPERTIES LABELS "gpu" TIMEOUT 600)
 endif()

@@ -6,7 +6,10 @@
 #include <catch2/catch_test_macros.hpp>
 
 #include "sonovox/gpu/gpu.h"
+#include "sonovox/shaders/nano_sample_bda_comp.h"
 #include "sonovox/shaders/nano_sample_comp.h"
+#include "sonovox/volume/png_stack.h"
+#include "test_support.h"
 #include "sonovox/volume/nano_grid.h"
 #include "sonovox/volume/phantom.h"
 
@@ -14,16 +17,26 @@ using namespace sonovox;
 
 namespace {
 
-// Samples `points` on the GPU; returns the labels.
-std::vector<uint32_t> gpu_sample(gpu::Context& ctx, const NanoLabelGrid& nano, const std::vector<glm::ivec4>& points) {
-  auto pipe = gpu::ComputePipeline::create(ctx, {.spirv = kNanoSampleCompSpv,
-                                                 .storage_buffer_count = 3,
-                                                 .push_constant_size = sizeof(gpu::shader::NanoSamplePush),
-                                                 .specialization = {gpu::shader::kNanoSampleLocalSize},
-                                                 .debug_name = "nano_sample"});
+enum class GridAccess { Binding, DeviceAddress };
+
+// Samples `points` on the GPU; returns the labels. The grid is reached through a storage-buffer binding or
+// through its buffer device address (needed above maxStorageBufferRange).
+std::vector<uint32_t> gpu_sample(gpu::Context& ctx, const NanoLabelGrid& nano, const std::vector<glm::ivec4>& points,
+                                 GridAccess access) {
+  const bool bda = access == GridAccess::DeviceAddress;
+  auto pipe = bda ? gpu::ComputePipeline::create(ctx, {.spirv = kNanoSampleBdaCompSpv,
+                                                       .storage_buffer_count = 2,
+                                                       .push_constant_size = sizeof(gpu::shader::NanoSampleBdaPush),
+                                                       .specialization = {gpu::shader::kNanoSampleLocalSize},
+                                                       .debug_name = "nano_sample_bda"})
+                  : gpu::ComputePipeline::create(ctx, {.spirv = kNanoSampleCompSpv,
+                                                       .storage_buffer_count = 3,
+                                                       .push_constant_size = sizeof(gpu::shader::NanoSamplePush),
+                                                       .specialization = {gpu::shader::kNanoSampleLocalSize},
+                                                       .debug_name = "nano_sample"});
   REQUIRE(pipe.ok());
   const VkDeviceSize grid_bytes = nano.words.size() * 4;
-  auto grid = gpu::Buffer::create(ctx, {.size = grid_bytes, .debug_name = "nano grid"});
+  auto grid = gpu::Buffer::create(ctx, {.size = grid_bytes, .device_address = bda, .debug_name = "nano grid"});
   auto pts = gpu::Buffer::create(ctx, {.size = points.size() * sizeof(glm::ivec4), .debug_name = "points"});
   auto out = gpu::Buffer::create(ctx, {.size = points.size() * 4, .debug_name = "labels"});
   REQUIRE(grid.ok());
@@ -33,13 +46,21 @@ std::vector<uint32_t> gpu_sample(gpu::Context& ctx, const NanoLabelGrid& nano, c
   REQUIRE(gpu::upload(ctx, *pts, points.data(), points.size() * sizeof(glm::ivec4)).ok());
   auto pool = gpu::DescriptorPool::create(ctx, {.max_sets = 1, .max_storage_buffers = 3});
   REQUIRE(pool.ok());
-  auto set = pool->allocate_storage_set(ctx, *pipe, {{gpu::shader::kNanoSampleBindingGrid, &*grid},
-                                                     {gpu::shader::kNanoSampleBindingPoints, &*pts},
-                                                     {gpu::shader::kNanoSampleBindingOut, &*out}});
+  auto set = bda ? pool->allocate_storage_set(ctx, *pipe, {{gpu::shader::kNanoSampleBdaBindingPoints, &*pts},
+                                                           {gpu::shader::kNanoSampleBdaBindingOut, &*out}})
+                 : pool->allocate_storage_set(ctx, *pipe, {{gpu::shader::kNanoSampleBindingGrid, &*grid},
+                                                           {gpu::shader::kNanoSampleBindingPoints, &*pts},
+                                                           {gpu::shader::kNanoSampleBindingOut, &*out}});
   REQUIRE(set.ok());
   Status st = ctx.submit_and_wait([&](VkCommandBuffer cmd) -> Status {
     pipe->bind(cmd);
     pipe->bind_set(cmd, *set);
+    if (bda) {
+      gpu::shader::NanoSampleBdaPush push{};
+      const uint64_t address = grid->device_address();
+      push.grid_address = {uint32_t(address), uint32_t(address >> 32), 0u, 0u};
+      pipe->push(cmd, push);
+    }
     auto n = gpu::dispatch_1d(ctx, cmd, *pipe, uint32_t(points.size()), gpu::shader::kNanoSampleLocalSize);
     if (!n) return n.error();
     return ok_status();
@@ -61,11 +82,12 @@ std::vector<glm::ivec4> random_points(const IndexBox& box, int n, int margin, ui
   return pts;
 }
 
-void check_matches(gpu::Context& ctx, const LabelVolume& vol, int n, uint32_t seed) {
+void check_matches(gpu::Context& ctx, const LabelVolume& vol, int n, uint32_t seed,
+                   GridAccess access = GridAccess::Binding) {
   auto nano = make_nano_grid(vol);
   REQUIRE(nano.ok());
   const auto pts = random_points(vol.active_bbox(), n, 12, seed);
-  const auto labels = gpu_sample(ctx, *nano, pts);
+  const auto labels = gpu_sample(ctx, *nano, pts, access);
   size_t mismatches = 0, non_air = 0;
   for (size_t i = 0; i < pts.size(); ++i) {
     const glm::ivec3 ijk(pts[i]);
@@ -113,4 +135,26 @@ TEST_CASE("GPU samples of a random label grid (leaves, tiles and air) equal the 
   });
   REQUIRE(vol.ok());
   check_matches(*ctx, *vol, 200'000, 99);
+}
+
+TEST_CASE("the grid read through its buffer device address matches too (phantom, 4 mm)") {
+  auto ctx = gpu::Context::create({.validation = true});
+  REQUIRE(ctx.ok());
+  REQUIRE(ctx->features().buffer_device_address);
+  auto phantom = make_phantom({.voxel_mm = 4.0});
+  REQUIRE(phantom.ok());
+  check_matches(*ctx, *phantom, 100'000, 4321, GridAccess::DeviceAddress);
+}
+
+TEST_CASE("AustinMan 1 mm: a grid larger than one storage binding is sampled exactly through its address") {
+  SVX_REQUIRE_AUSTINMAN(folder, "1mm");
+  auto ctx = gpu::Context::create({.validation = true});
+  REQUIRE(ctx.ok());
+  auto body = load_png_stack({folder});
+  REQUIRE(body.ok());
+  auto nano = make_nano_grid(*body);
+  REQUIRE(nano.ok());
+  // The point of the test: this grid does not fit one binding on lavapipe (128 MiB).
+  CHECK(nano->words.size() * 4 > ctx->limits().max_storage_buffer_range);
+  check_matches(*ctx, *body, 300'000, 777, GridAccess::DeviceAddress);
 }

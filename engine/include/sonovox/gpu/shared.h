@@ -30,6 +30,9 @@ static_assert(sizeof(uint) == 4 && sizeof(uvec4) == 16 && sizeof(ivec4) == 16 &&
 
 SVX_STD430_STRUCT(NanoSamplePush, 16, 4);
 SVX_STD430_MEMBER(NanoSamplePush, dispatch, 0);
+SVX_STD430_STRUCT(NanoSampleBdaPush, 32, 16);
+SVX_STD430_MEMBER(NanoSampleBdaPush, dispatch, 0);
+SVX_STD430_MEMBER(NanoSampleBdaPush, grid_address, 16);
 
 SVX_STD430_STRUCT(DispatchBase, 16, 4);
 SVX_STD430_MEMBER(DispatchBase, base, 0);
