@@ -15,7 +15,12 @@ void main() {
   for (int z = 0; z < 8; ++z)
     for (int y = 0; y < 8; ++y)
       for (int x = 0; x < 8; ++x) {
-        load_corners(x, y, z);
+        if (x == 0) {
+          load_corners(x, y, z);
+        } else {  // slide along x: the previous cube's +x corners are this cube's -x corners
+          for (int i = 0; i < 8; i += 2) corners[i] = corners[i + 1];
+          for (int i = 1; i < 8; i += 2) corners[i] = label_at(x + 1, y + ((i >> 1) & 1), z + ((i >> 2) & 1));
+        }
         uint cv = 0u, ct = 0u;
         for (int a = 0; a < 3; ++a) cv += bitCount(edge_sides(corners[0], corners[1 << a]));
         for (uint s = 0u; s < 8u; ++s) {

@@ -9,7 +9,7 @@ layout(std430, set = 0, binding = kMcBindingOffsets) readonly buffer Offsets { u
 layout(std430, set = 0, binding = kMcBindingKeys) readonly buffer Keys { uint keys[]; };
 layout(std430, set = 0, binding = kMcBindingKeys1) readonly buffer Keys1 { uint keys1[]; };
 
-uint key_at(uint v) { return v < kMcKeysPerBinding ? keys[v] : keys1[v - kMcKeysPerBinding]; }
+uint key_at(uint v) { return v < kKeysSplit ? keys[v] : keys1[v - kKeysSplit]; }
 layout(std430, set = 0, binding = kMcBindingTriangles) writeonly buffer Triangles { uint triangles[]; };
 
 // Index of the vertex with `key` in block `owner` (0xFFFFFFFF if it has none: a bug).

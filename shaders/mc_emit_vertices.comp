@@ -10,19 +10,30 @@ layout(std430, set = 0, binding = kMcBindingKeys) writeonly buffer Keys { uint k
 layout(std430, set = 0, binding = kMcBindingKeys1) writeonly buffer Keys1 { uint keys1[]; };
 layout(std430, set = 0, binding = kMcBindingVertices) writeonly buffer Vertices { McVertexGpu vertices[]; };
 
-vec3 gradient(ivec3 p, uint layer) {
-  return vec3(float(inside(label_at(p.x + 1, p.y, p.z), layer)) - float(inside(label_at(p.x - 1, p.y, p.z), layer)),
-              float(inside(label_at(p.x, p.y + 1, p.z), layer)) - float(inside(label_at(p.x, p.y - 1, p.z), layer)),
-              float(inside(label_at(p.x, p.y, p.z + 1), layer)) - float(inside(label_at(p.x, p.y, p.z - 1), layer)));
-}
-
-// 27-voxel membership count around p (engine/mesh/mc_cpu.cpp smoothed_membership).
-int smoothed(ivec3 p, uint layer) {
-  int n = 0;
-  for (int dz = -1; dz <= 1; ++dz)
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) n += int(inside(label_at(p.x + dx, p.y + dy, p.z + dz), layer));
-  return n;
+// For the edge p -> p + A: the 27-voxel membership counts around both ends (smoothed_membership of
+// engine/mesh/mc_cpu.cpp) and the sum of both ends' central-difference gradients, from one read of the
+// 4 x 3 x 3 voxels around the edge (the two 27-voxel boxes overlap in 18).
+void edge_fields(ivec3 p, uint a, uint layer, out int n0, out int n1, out vec3 grad) {
+  ivec3 A = ivec3(a == 0u, a == 1u, a == 2u);
+  ivec3 U = a == 0u ? ivec3(0, 1, 0) : ivec3(1, 0, 0);
+  ivec3 V = a == 2u ? ivec3(0, 1, 0) : ivec3(0, 0, 1);
+  n0 = 0;
+  n1 = 0;
+  float gA = 0.0, gU = 0.0, gV = 0.0;
+  for (int i = -1; i <= 2; ++i)
+    for (int j = -1; j <= 1; ++j)
+      for (int k = -1; k <= 1; ++k) {
+        ivec3 q = p + i * A + j * U + k * V;
+        int m = int(inside(label_at(q.x, q.y, q.z), layer));
+        if (i <= 1) n0 += m;
+        if (i >= 0) n1 += m;
+        if (m == 0) continue;
+        // Along A: (i=1 - i=-1) at p plus (i=2 - i=0) at p + A; across: both ends (i = 0, 1).
+        if (j == 0 && k == 0) gA += i >= 1 ? 1.0 : -1.0;
+        if (k == 0 && j != 0 && (i == 0 || i == 1)) gU += float(j);
+        if (j == 0 && k != 0 && (i == 0 || i == 1)) gV += float(k);
+      }
+  grad = gA * vec3(A) + gU * vec3(U) + gV * vec3(V);
 }
 
 // edge_crossing() of engine/mesh/mc_cpu.cpp: the 1/2 level of the box-filtered membership.
@@ -52,13 +63,16 @@ void main() {
             if (((sides >> side) & 1u) == 0u) continue;
             uint layer = pc.skin != 0u ? 0u : l[side];
             ivec3 p = ivec3(x, y, z);
-            vec3 n = -(gradient(p, layer) + gradient(p + unit, layer));
+            int n0, n1;
+            vec3 grad;
+            edge_fields(p, a, layer, n0, n1, grad);
+            vec3 n = -grad;
             float len = length(n);
             n = len > 1e-6 ? n / len : vec3(unit) * (inside(l[0], layer) ? 1.0 : -1.0);
-            if (v < kMcKeysPerBinding) keys[v] = slot_key(p, a, side);
-            else keys1[v - kMcKeysPerBinding] = slot_key(p, a, side);
+            if (v < kKeysSplit) keys[v] = slot_key(p, a, side);
+            else keys1[v - kKeysSplit] = slot_key(p, a, side);
             McVertexGpu o;
-            float t = crossing(smoothed(p, layer), smoothed(p + unit, layer));
+            float t = crossing(n0, n1);
             vec3 ijk = vec3(block_origin(block) + p) + t * vec3(unit);
             vec3 pos = pc.origin_voxel.xyz + pc.origin_voxel.w * ijk;
             o.px = pos.x; o.py = pos.y; o.pz = pos.z;

@@ -4,6 +4,9 @@
 #include "sonovox_shared.h"
 
 layout(local_size_x_id = kSpecLocalSizeX) in;
+// Vertex index where the keys move from binding kMcBindingKeys to kMcBindingKeys1 (kMcKeysPerBinding;
+// tests lower it to exercise the split on small grids).
+layout(constant_id = 1) const uint kKeysSplit = kMcKeysPerBinding;
 
 layout(std430, set = 0, binding = kMcBindingNeighbors) readonly buffer Neighbors { uint neighbors[]; };
 layout(std430, set = 0, binding = kMcBindingOwners) readonly buffer Owners { uint owners[]; };

@@ -31,6 +31,7 @@ float unit_float(uint h) { return (float(h >> 8u) + 0.5) * (1.0 / 16777216.0); }
 // parts (no log/sin/cos per scatterer): the ~10^2 scatterers a resolution cell sums make the echo a
 // circular complex Gaussian either way (central limit), hence a Rayleigh envelope (tested).
 vec2 scatterer(vec3 p_mm, float mu0) {
+  if (mu0 <= 0.0) return vec2(0.0);  // fluid, air: no hash to compute
   ivec3 cell = ivec3(floor(p_mm / P.scatter_cell_mm));
   uvec3 h = pcg3d(uvec3(cell) + P.seed * uvec3(0x9E3779B9u, 0x85EBCA6Bu, 0xC2B2AE35u));
   if (unit_float(h.z) >= mu0) return vec2(0.0);

@@ -72,11 +72,11 @@ struct Pipelines {
   gpu::ComputePipeline count, scan, emit_vertices, emit_triangles;
 };
 
-Result<Pipelines> make_pipelines(gpu::Context& ctx) {
+Result<Pipelines> make_pipelines(gpu::Context& ctx, uint32_t keys_split) {
   auto make = [&](std::span<const uint32_t> spirv, uint32_t bindings, uint32_t local, const char* name) {
     return gpu::ComputePipeline::create(ctx, {.spirv = spirv, .storage_buffer_count = bindings,
                                               .push_constant_size = sizeof(sh::McPush),
-                                              .specialization = {local}, .debug_name = name});
+                                              .specialization = {local, keys_split}, .debug_name = name});
   };
   auto count = make(kMcCountCompSpv, 7, sh::kMcLocalSize, "mc_count");
   if (!count) return count.error();
@@ -99,6 +99,11 @@ uint64_t& sonovox::mesh_internal::gpu_output_chunk_bytes_for_tests() {
   return bytes;
 }
 
+uint32_t& sonovox::mesh_internal::gpu_key_split_for_tests() {
+  static uint32_t split = 0;
+  return split;
+}
+
 namespace sonovox {
 
 Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume, const MarchingCubesDesc& desc,
@@ -119,7 +124,8 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
     return fail(ErrorCode::Unsupported, "marching cubes: ", leaves, " leaves exceed the two leaf bindings of ",
                 sh::kMcLeavesPerBinding, " leaves");
   }
-  auto pipes = make_pipelines(ctx);
+  const uint32_t keys_split = gpu_key_split_for_tests() ? gpu_key_split_for_tests() : sh::kMcKeysPerBinding;
+  auto pipes = make_pipelines(ctx, keys_split);
   if (!pipes) return pipes.error();
 
   std::vector<uint32_t> owners(size_t(n) * 12, 0u);
@@ -185,11 +191,11 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
   const auto offsets_span = offsets_buf->mapped_span<uint32_t>();
   const std::vector<uint32_t> offsets(offsets_span.begin(), offsets_span.begin() + long(n + 1) * 2);
   const uint64_t nv = offsets[size_t(n) * 2], nt = offsets[size_t(n) * 2 + 1];
-  if (nv > 2ull * sh::kMcKeysPerBinding || sh::kMcKeysPerBinding * 4ull > range) {
+  if (nv > 2ull * keys_split || keys_split * 4ull > range) {
     return fail(ErrorCode::Unsupported, "marching cubes: ", nv, " vertices exceed the two key bindings of ",
                 sh::kMcKeysPerBinding, " keys");
   }
-  const uint64_t keys0 = std::min<uint64_t>(nv, sh::kMcKeysPerBinding);
+  const uint64_t keys0 = std::min<uint64_t>(nv, keys_split);
   auto keys_buf = host_buffer(ctx, keys0 * 4, "mc keys 0");
   auto keys1_buf = host_buffer(ctx, (nv - keys0) * 4, "mc keys 1");
   // kSlack bytes past the end let every chunk bind a non-empty range at its own offset.

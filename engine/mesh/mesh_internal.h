@@ -110,5 +110,7 @@ McMode make_mode(const LayerSelection& selection);
 // Tests only: when non-zero, the GPU mesher emits its outputs in chunks of at most this many bytes per
 // binding instead of the device's storage-buffer range (so small grids exercise the chunking).
 uint64_t& gpu_output_chunk_bytes_for_tests();
+// Tests only: when non-zero, the vertex index where the keys move to their second binding.
+uint32_t& gpu_key_split_for_tests();
 
 }  // namespace sonovox::mesh_internal

@@ -172,7 +172,7 @@ Status Scanner::Impl::record(VkCommandBuffer cmd, const shader::UsParams& u) {
   auto run = [&](int k) -> Status {
     if (k == kSample && fused) k = kSampleInline;
     const uint32_t scope = timer.begin(cmd, labels[k]);
-    if ((k == kPoints && fused)) {  // the points are computed inside us_sample
+    if (k == kPoints && fused) {  // the points are computed inside us_sample
       timer.end(cmd, scope);
       return ok_status();
     }

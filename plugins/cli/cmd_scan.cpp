@@ -1,7 +1,8 @@
 // sonovox scan BODY [--rig R --pose P --breath B --mapping M] --probe convex|linear|phased
 //               --at X,Y,Z --beam X,Y,Z --lateral X,Y,Z [--snap-to-skin] [--depth-mm D --frequency-mhz F
 //               --gain-db G --tgc v1,...,v8 --dynamic-range-db R --focal-depth-mm Z --lines N --samples M
-//               --seed S --image W,H] --out us.png [--labels labels.png] [--envelope env.f32] [--json]
+//               --seed S --image W,H] --out us.png [--labels labels.png] [--mask mask.png] [--envelope env.f32]
+//               [--json]
 // Outputs are written all or nothing (write_frame).
 #include <cmath>
 #include <cstdio>
@@ -131,7 +132,7 @@ int cmd_scan(int argc, char** argv) {
                          {"--rig", "--pose", "--breath", "--mapping", "--probe", "--at", "--beam", "--lateral",
                           "--depth-mm", "--frequency-mhz", "--gain-db", "--tgc", "--dynamic-range-db",
                           "--focal-depth-mm", "--lines", "--samples", "--seed", "--image", "--out", "--labels",
-                          "--envelope"});
+                          "--mask", "--envelope"});
   if (!args) return report("scan", args.error());
   const Args& a = *args;
   if (a.positional.size() != 1 || !a.value("--out") || !a.value("--at") || !a.value("--beam") || !a.value("--lateral")) {
@@ -176,6 +177,7 @@ int cmd_scan(int argc, char** argv) {
   FrameOutputPaths paths{.image = *a.value("--out")};
   if (const std::string* p = a.value("--labels")) paths.labels = *p;
   if (const std::string* p = a.value("--envelope")) paths.envelope = *p;
+  if (const std::string* p = a.value("--mask")) paths.mask = *p;
   if (Status st = write_frame(*frame, paths); !st) return report("scan", st.error());
   if (a.has("--json")) {
     nlohmann::json j = frame_json(probe, *frame, scanner->mapping().name());
@@ -184,6 +186,7 @@ int cmd_scan(int argc, char** argv) {
     j["outputs"] = {{"image", *a.value("--out")}};
     if (const std::string* p = a.value("--labels")) j["outputs"]["labels"] = *p;
     if (const std::string* p = a.value("--envelope")) j["outputs"]["envelope"] = *p;
+    if (const std::string* p = a.value("--mask")) j["outputs"]["mask"] = *p;
     std::cout << j.dump(2) << "\n";
   }
   return 0;

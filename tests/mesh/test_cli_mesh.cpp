@@ -1,4 +1,6 @@
 // `sonovox mesh`: JSON facts, the file it writes, and refusals with a non-zero exit and nothing written.
+#include <sys/wait.h>
+
 #include <cstdio>
 #include <fstream>
 

@@ -66,14 +66,16 @@ TEST_CASE("GPU marching cubes of the phantom's tissues equals the CPU reference 
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }
 
-TEST_CASE("GPU marching cubes emitted in many chunks of blocks equals the CPU reference", "[vulkan]") {
+TEST_CASE("GPU marching cubes emitted in many chunks, keys over two bindings, equals the CPU reference", "[vulkan]") {
   auto ctx = gpu::test::make_test_context();
   const LabelVolume v = mesh_test::make_random({45, 37, 40}, 22, {180, 84, 136}, 2, 0.2);
   auto cpu = marching_cubes_cpu(v, {LayerSelection::all_labels()});
   REQUIRE(cpu.ok());
   mesh_internal::gpu_output_chunk_bytes_for_tests() = 256 * 1024;  // ~8k vertices, ~21k triangles a chunk
+  mesh_internal::gpu_key_split_for_tests() = uint32_t(cpu->vertex_count() / 2);
   auto gpu = marching_cubes_gpu(ctx, v, {LayerSelection::all_labels()});
   mesh_internal::gpu_output_chunk_bytes_for_tests() = 0;
+  mesh_internal::gpu_key_split_for_tests() = 0;
   if (!gpu) FAIL(gpu.error().message);
   CHECK(cpu->triangle_count() > 100'000);  // several chunks
   require_same(*gpu, *cpu, v.voxel_mm());

@@ -69,7 +69,8 @@ TEST_CASE("sonovox scan --json reports stages, parameters and the fan; writes im
   sonovox::test::ScratchDir dir("us-cli-good");
   const Run r = run_scan(dir, "phantom:4 --probe convex --lines 96 --samples 400 --depth-mm 150 --gain-db 3 "
                               "--dynamic-range-db 55 --seed 7 --image 200,160" + kPlace + "--out " + dir.file("us.png") +
-                              " --labels " + dir.file("labels.png") + " --envelope " + dir.file("env.f32") + " --json");
+                              " --labels " + dir.file("labels.png") + " --mask " + dir.file("mask.png") + " --envelope " +
+                              dir.file("env.f32") + " --json");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const auto j = nlohmann::json::parse(r.out);
@@ -89,5 +90,7 @@ TEST_CASE("sonovox scan --json reports stages, parameters and the fan; writes im
   CHECK(std::filesystem::file_size(dir.file("env.f32")) == 96u * 400u * 4u);
   CHECK(std::filesystem::exists(dir.file("us.png")));
   CHECK(std::filesystem::exists(dir.file("labels.png")));
-  CHECK(dir.entries().size() == 3);  // no temporaries left
+  CHECK(std::filesystem::exists(dir.file("mask.png")));
+  CHECK(j["outputs"]["mask"] == dir.file("mask.png"));
+  CHECK(dir.entries().size() == 4);  // no temporaries left
 }
