@@ -46,6 +46,9 @@ SVX_CONST(uint, kNanoSampleLocalSize, 64u);
 // --- ultrasound (engine/ultrasound, shaders/us_*.comp) --------------------------------------------
 // Every ultrasound kernel reads one UsParams at binding 0 and gets only a DispatchBase as push constants.
 SVX_CONST(uint, kUsLocalSize, 64u);
+SVX_CONST(uint, kUsSampleChunk, 64u);    // us_sample: consecutive physical samples per invocation
+SVX_CONST(uint, kUsAxialRun, 8u);        // us_axial: consecutive display samples per invocation
+SVX_CONST(uint, kUsLateralRun, 8u);      // us_lateral: neighbouring lines per invocation
 SVX_CONST(uint, kUsProbeConvex, 0u);
 SVX_CONST(uint, kUsProbeLinear, 1u);
 SVX_CONST(uint, kUsProbePhased, 2u);

@@ -4,6 +4,7 @@
 // channel keeps the peak (a plane reflector of amplitude r gives |r|); the diffuse channel is scaled to
 // unit energy so the speckle level does not depend on the pulse length.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #include "sonovox_shared.h"
 layout(local_size_x_id = kSpecLocalSizeX) in;
 #include "us_common.glsl"
@@ -13,21 +14,38 @@ layout(std430, set = 0, binding = 3) writeonly buffer IqOut { vec4 iq_out[]; };
 
 vec2 cmul(vec2 a, vec2 b) { return vec2(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x); }
 
+// One invocation per kUsAxialRun consecutive display samples of a line: each input sample is read once
+// for all of them (a sliding window). The terms of each output are summed in the same order as a direct
+// per-sample convolution (tap t ascending, input sample j - t descending).
+const uint kRun = kUsAxialRun;
+
 void main() {
   uint i = us_index();
   if (i == 0xFFFFFFFFu) return;
-  uint line = i / P.samples;
-  int j = int(i % P.samples);
+  uint runs = (P.samples + kRun - 1u) / kRun;
+  uint line = us_div(i, runs);
+  int j0 = int((i - line * runs) * kRun);
   int half_taps = int(P.axial_taps / 2u);
   uint base = line * P.samples;
-  vec2 spec = vec2(0.0), diff = vec2(0.0);
-  int t0 = max(-half_taps, j - int(P.samples) + 1);
-  int t1 = min(half_taps, j);
-  for (int t = t0; t <= t1; ++t) {
-    vec4 v = iq_in[base + uint(j - t)];
-    vec2 h = taps[uint(t + half_taps)];
-    spec += cmul(v.xy, h);
-    diff += cmul(v.zw, h);
+  vec2 spec[kRun], diff[kRun];
+  [[unroll]] for (uint r = 0u; r < kRun; ++r) { spec[r] = vec2(0.0); diff[r] = vec2(0.0); }
+  // Input sample s = j0 - half_taps + d, d from the last down to 0; output r uses it with tap
+  // t = j0 + r - s, i.e. taps[r + 2 half_taps - d], for d in [r, r + 2 half_taps].
+  for (int d = int(kRun) - 1 + 2 * half_taps; d >= 0; --d) {
+    int s = j0 - half_taps + d;
+    if (s < 0 || s >= int(P.samples)) continue;
+    vec4 v = iq_in[base + uint(s)];
+    [[unroll]] for (int r = 0; r < int(kRun); ++r) {
+      int ti = r + 2 * half_taps - d;
+      if (ti >= 0 && ti <= 2 * half_taps) {
+        vec2 h = taps[uint(ti)];
+        spec[r] += cmul(v.xy, h);
+        diff[r] += cmul(v.zw, h);
+      }
+    }
   }
-  iq_out[i] = vec4(spec, diff * P.axial_diffuse_scale);
+  [[unroll]] for (uint r = 0u; r < kRun; ++r) {
+    uint j = uint(j0) + r;
+    if (j < P.samples) iq_out[base + j] = vec4(spec[r], diff[r] * P.axial_diffuse_scale);
+  }
 }

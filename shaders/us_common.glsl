@@ -14,6 +14,15 @@ uint us_index() {
   return i < pc.dispatch.count ? i : 0xFFFFFFFFu;
 }
 
+// q = n / d for n < 2^24 without a vector integer division (lavapipe scalarises those per lane):
+// a float estimate, then exact integer corrections.
+uint us_div(uint n, uint d) {
+  uint q = uint((float(n) + 0.5) / float(d));
+  if (q * d > n) --q;
+  if ((q + 1u) * d <= n) ++q;
+  return q;
+}
+
 // Start (on the probe face) and unit direction of scan line `line`, in posed-space mm.
 void us_line(uint line, out vec3 origin, out vec3 dir) {
   vec3 b = P.beam.xyz, l = P.lateral.xyz;

@@ -4,6 +4,7 @@
 // Specular: kernel normalised to unit sum (a plane reflector keeps its amplitude); diffuse: unit
 // energy (the speckle level does not depend on the beam width).
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #include "sonovox_shared.h"
 layout(local_size_x_id = kSpecLocalSizeX) in;
 #include "us_common.glsl"
@@ -24,27 +25,48 @@ float tgc_db(float z_mm) {
   return mix(tgc_band(b0), tgc_band(b1), w);
 }
 
+// One invocation per display sample j and kUsLateralRun neighbouring lines: each input line is read once
+// for all of them. Each output sums its taps in the same order as a direct per-line loop (l ascending).
+const uint kRun = kUsLateralRun;
+
 void main() {
   uint i = us_index();
   if (i == 0xFFFFFFFFu) return;
-  int line = int(i / P.samples);
-  uint j = i % P.samples;
+  uint group = us_div(i, P.samples);
+  uint j = i - group * P.samples;
+  int first = int(group * kRun);
+  int lines = int(P.lines);
   float z = (float(j) + 0.5) * P.display_sample_mm;
   uint wbase = j * kUsLateralStride;
   int half_width = int(weights[wbase + kUsLateralStride - 1u]);
-  int l0 = max(line - half_width, 0), l1 = min(line + half_width, int(P.lines) - 1);
-  vec2 spec = vec2(0.0), diff = vec2(0.0);
-  float sw = 0.0, sw2 = 0.0;
-  for (int l = l0; l <= l1; ++l) {
-    float w = weights[wbase + uint(abs(l - line))];
-    vec4 v = iq_in[uint(l) * P.samples + j];
-    spec += w * v.xy;
-    diff += w * v.zw;
-    sw += w;
-    sw2 += w * w;
+  vec2 spec[kRun], diff[kRun];
+  float sw[kRun], sw2[kRun];
+  [[unroll]] for (uint r = 0u; r < kRun; ++r) {
+    spec[r] = vec2(0.0); diff[r] = vec2(0.0); sw[r] = 0.0; sw2[r] = 0.0;
   }
-  float env = length(spec / sw + diff * inversesqrt(sw2));
-  envelope[i] = env;
-  float db = 20.0 * log(max(env, 1e-20)) / log(10.0) + P.gain_db + tgc_db(z);
-  log_image[i] = clamp(1.0 + db / P.dynamic_range_db, 0.0, 1.0);
+  int l0 = max(first - half_width, 0), l1 = min(first + int(kRun) - 1 + half_width, lines - 1);
+  for (int l = l0; l <= l1; ++l) {
+    vec4 v = iq_in[uint(l) * P.samples + j];
+    [[unroll]] for (int r = 0; r < int(kRun); ++r) {
+      int t = abs(l - (first + r));
+      if (t <= half_width) {
+        float w = weights[wbase + uint(t)];
+        spec[r] += w * v.xy;
+        diff[r] += w * v.zw;
+        sw[r] += w;
+        sw2[r] += w * w;
+      }
+    }
+  }
+  float tgc = tgc_db(z);
+  [[unroll]] for (int r = 0; r < int(kRun); ++r) {
+    int line = first + r;
+    if (line < lines) {
+      uint o = uint(line) * P.samples + j;
+      float env = length(spec[r] / sw[r] + diff[r] * inversesqrt(sw2[r]));
+      envelope[o] = env;
+      float db = 20.0 * log(max(env, 1e-20)) / log(10.0) + P.gain_db + tgc;
+      log_image[o] = clamp(1.0 + db / P.dynamic_range_db, 0.0, 1.0);
+    }
+  }
 }

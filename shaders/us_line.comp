@@ -45,19 +45,44 @@ float incidence_cos(uint line, int k) {
 // the carrier over the distance to the sample: after the axial PSF the two halves add coherently into
 // one pulse centred at z_mm (the carrier is not resolved by the display grid, so a plain split would
 // interfere).
+// The echoes of a line arrive in non-decreasing depth order, so each invocation keeps the two display
+// samples they can still reach in registers (acc0 at bin jw, acc1 at bin jw + 1) and writes a bin once,
+// when the window moves past it: no zero fill and no read-modify-write of iq. The terms of each bin are
+// added in the same order as before.
 vec2 cmul(vec2 a, vec2 b) { return vec2(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x); }
+int jw = -1;
+vec4 acc0 = vec4(0.0), acc1 = vec4(0.0);
+void store_bin(uint base, int j, vec4 v) {
+  if (j >= 0 && j < int(P.samples)) iq[base + uint(j)] = v;
+}
+// Moves the window so that it starts at bin j0 (>= jw), writing and zeroing the bins it leaves.
+void advance(uint base, int j0) {
+  if (j0 <= jw) return;
+  store_bin(base, jw, acc0);
+  if (j0 == jw + 1) {
+    acc0 = acc1;
+  } else {
+    store_bin(base, jw + 1, acc1);
+    for (int j = max(jw + 2, 0); j < min(j0, int(P.samples)); ++j) iq[base + uint(j)] = vec4(0.0);
+    acc0 = vec4(0.0);
+  }
+  acc1 = vec4(0.0);
+  jw = j0;
+}
 void splat(uint base, float z_mm, vec4 v) {
   float b = z_mm / P.display_sample_mm - 0.5;
   float f = floor(b);
   float w = b - f;
   int j0 = int(f);
   float k = 4.0 * kUsPi * P.frequency_mhz / P.c0_mm_us;  // two-way carrier wavenumber (rad/mm)
+  advance(base, j0);
   for (int d = 0; d < 2; ++d) {
     int j = j0 + d;
     if (j < 0 || j >= int(P.samples)) continue;
     float theta = k * (float(d) - w) * P.display_sample_mm;  // z_j - z_mm
     vec2 rot = vec2(cos(theta), sin(theta)) * (d == 0 ? 1.0 - w : w);
-    iq[base + uint(j)] += vec4(cmul(v.xy, rot), cmul(v.zw, rot));
+    vec4 add = vec4(cmul(v.xy, rot), cmul(v.zw, rot));
+    if (d == 0) acc0 += add; else acc1 += add;
   }
 }
 
@@ -65,7 +90,6 @@ void main() {
   uint line = us_index();
   if (line == 0xFFFFFFFFu) return;
   uint out_base = line * P.samples;
-  for (uint j = 0u; j < P.samples; ++j) iq[out_base + j] = vec4(0.0);
   float zd = 0.0;          // display depth (mm at 1540 m/s) of the current sample's near edge
   float atten_db = 0.0;    // two-way attenuation so far
   float transmit = 1.0;    // two-way amplitude transmission through the interfaces so far
@@ -105,4 +129,5 @@ void main() {
     zd = z_next;
   }
   for (; next_bin < P.samples; ++next_bin) line_labels[out_base + next_bin] = 0u;
+  advance(out_base, int(P.samples) + 2);  // writes the window and zeroes every bin after it
 }

@@ -11,8 +11,9 @@ void main() {
   uint i = us_index();
   if (i == 0xFFFFFFFFu) return;
   uint E = P.elevation_samples;
-  uint e = i % E;
-  uint k = (i / E) % P.phys_samples;
-  uint line = i / (E * P.phys_samples);
+  uint ke = us_div(i, E);
+  uint e = i - ke * E;
+  uint line = us_div(ke, P.phys_samples);
+  uint k = ke - line * P.phys_samples;
   points[i] = vec4(us_sample_point(line, k, e), 0.0);
 }

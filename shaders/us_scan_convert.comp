@@ -14,7 +14,7 @@ float at(uint l, uint j) { return log_image[l * P.samples + j]; }
 void main() {
   uint i = us_index();
   if (i == 0xFFFFFFFFu) return;
-  uint x = i % P.image_width, y = i / P.image_width;
+  uint y = us_div(i, P.image_width), x = i - y * P.image_width;
   float u = P.image_u0_mm + float(x) * P.mm_per_px;
   float v = P.image_v0_mm + float(y) * P.mm_per_px;
   float lc, depth;

@@ -163,9 +163,14 @@ Status Scanner::Impl::ensure_buffers(const Shape& s) {
 }
 
 Status Scanner::Impl::record(VkCommandBuffer cmd, const shader::UsParams& u) {
+  // us_sample: one invocation per kUsSampleChunk consecutive physical samples of a line.
+  const uint32_t sample_chunks = u.lines * ((u.phys_samples + shader::kUsSampleChunk - 1) / shader::kUsSampleChunk);
+  // us_axial: kUsAxialRun consecutive display samples per invocation; us_lateral: kUsLateralRun lines.
+  const uint32_t axial_runs = u.lines * ((u.samples + shader::kUsAxialRun - 1) / shader::kUsAxialRun);
+  const uint32_t lateral_runs = u.samples * ((u.lines + shader::kUsLateralRun - 1) / shader::kUsLateralRun);
   const uint32_t counts[kStageCount] = {
-      uint32_t(shape.points), uint32_t(shape.samples), u.lines,
-      uint32_t(shape.bins),   uint32_t(shape.bins),    uint32_t(shape.pixels), uint32_t(shape.samples)};
+      uint32_t(shape.points), sample_chunks, u.lines,
+      axial_runs,             lateral_runs,  uint32_t(shape.pixels), sample_chunks};
   const char* labels[kStageCount] = {"points", "sample", "line", "axial", "lateral", "scan_convert", "sample"};
   const bool fused = mapping->is_identity();
   timer.reset(cmd);
