@@ -9,7 +9,7 @@ endif()
 # linked with the subsystem's library sonovox_<lib>.
 set(_cmds)
 if(SONOVOX_WITH_SUBSYSTEMS)
-  set(_cmds "mesh:mesh" "scan:ultrasound")
+  set(_cmds "mesh:mesh" "scan:ultrasound" "pose:rig" "rig:rig" "render:render" "sim:render" "batch:rig")
 endif()
 foreach(pair ${_cmds})
   string(REPLACE ":" ";" pair ${pair})
