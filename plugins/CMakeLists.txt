@@ -1,1 +1,10 @@
+# Hosts of the engine. cli first; every other plugins/<name>/ with a CMakeLists.txt (capi, sim, python...)
+# is added when present.
 add_subdirectory(cli)
+if(SONOVOX_WITH_SUBSYSTEMS)
+  foreach(sub capi sim python)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+      add_subdirectory(${sub})
+    endif()
+  endforeach()
+endif()
