@@ -3,6 +3,7 @@
 # are globbed so that the pieces of this subsystem can land one by one.
 get_filename_component(SONOVOX_RIG_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 find_package(TinyGLTF REQUIRED)
+find_package(Qhull REQUIRED)  # convex hull colliders of the seed's "hull" mapping (libqhull-dev)
 
 file(GLOB SONOVOX_RIG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(NOT SONOVOX_RIG_SOURCES)
@@ -18,7 +19,7 @@ target_include_directories(sonovox_rig
 target_link_libraries(sonovox_rig
   PUBLIC sonovox_mesh sonovox_volume sonovox_gpu sonovox_ultrasound glm::glm
   PRIVATE sonovox_rig_shaders sonovox_core sonovox_assets OpenVDB::openvdb TBB::tbb TinyGLTF::TinyGLTF
-          nlohmann_json::nlohmann_json)
+          nlohmann_json::nlohmann_json Qhull::qhull_r)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(sonovox_rig PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 endif()

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "phantom_internal.h"
+#include "sonovox/volume/phantom_rig.h"
 
 namespace sonovox::phantom_internal {
 namespace {
@@ -994,3 +995,52 @@ Anatomy build_anatomy() {
 }
 
 }  // namespace sonovox::phantom_internal
+
+// ---- joint centres for the phantom's rig (sonovox/volume/phantom_rig.h) ---------------------------------
+
+namespace sonovox {
+
+std::vector<PhantomJoint> phantom_joints() {
+  using glm::dvec3;
+  using namespace phantom_internal;
+  const std::vector<Vertebra> v = vertebrae();  // C1..C7, T1..T12, L1..L5
+  // A point on the spine between two vertebral bodies (the disc), at the bodies' centre line.
+  auto disc = [&](size_t upper, size_t lower) {
+    const double z = 0.5 * (v[upper].z - v[upper].h + v[lower].z + v[lower].h);
+    return dvec3(spine_x(z), 0, z);
+  };
+  const size_t C1 = 0, C7 = 6, T1 = 7, T12 = 18, L1 = 19, L2 = 20, L3 = 21, L5 = 23;
+  std::vector<PhantomJoint> out;
+  const LegJoints lj = leg_joints(1.0);
+  const double s1_z = v[L5].z - v[L5].h - 12;  // the sacrum's top, one disc below L5
+  out.push_back({"pelvis", dvec3(0.5 * (lj.hip.x + spine_x(s1_z)), 0, 0.5 * (lj.hip.z + s1_z))});
+  out.push_back({"spine_lower", dvec3(spine_x(v[L5].z - v[L5].h - 6), 0, v[L5].z - v[L5].h - 6)});
+  out.push_back({"spine_upper", disc(L2, L3)});
+  out.push_back({"chest", disc(T12, L1)});
+  out.push_back({"neck", disc(C7, T1)});
+  // Atlanto-occipital joint: above the atlas, on the spine's line.
+  const double ao_z = v[C1].z + v[C1].h + 4;
+  out.push_back({"head", dvec3(spine_x(ao_z), 0, ao_z)});
+  const Aabb skull = cranium_bounds();
+  out.push_back({"head_end", dvec3(0.5 * (skull.lo.x + skull.hi.x), 0, skull.hi.z)});
+  for (double s : {1.0, -1.0}) {
+    const std::string sfx = s > 0 ? ".L" : ".R";
+    const ArmJoints a = arm_joints(s);
+    const LegJoints l = leg_joints(s);
+    // Sternoclavicular joint: the clavicle's medial end (rib_cage() builds it from the same point).
+    const dvec3 surf = torso_inner_point(1442, 0, 1, 0);
+    const double sternum_x = surf.x - (kSkinMm + torso_fat_mm(surf) + 9);
+    out.push_back({"clavicle" + sfx, dvec3(sternum_x - 4, s * 26, 1444)});
+    out.push_back({"upper_arm" + sfx, a.shoulder});
+    out.push_back({"forearm" + sfx, a.elbow});
+    out.push_back({"hand" + sfx, a.wrist});
+    out.push_back({"hand_end" + sfx, a.tip});
+    out.push_back({"thigh" + sfx, l.hip});
+    out.push_back({"shin" + sfx, l.knee});
+    out.push_back({"foot" + sfx, l.ankle});
+    out.push_back({"foot_end" + sfx, dvec3(172, s * 113, 12)});  // the toes' tips (leg(): 186 - 7 m, z 10)
+  }
+  return out;
+}
+
+}  // namespace sonovox

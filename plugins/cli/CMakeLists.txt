@@ -22,3 +22,7 @@ foreach(pair ${_cmds})
     target_compile_definitions(sonovox PRIVATE SONOVOX_CMD_${CMD}=1)
   endif()
 endforeach()
+# Probe options shared by scan, render and sim (plugins/cli/probe_options.cpp).
+if(TARGET sonovox_ultrasound AND SONOVOX_WITH_SUBSYSTEMS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/probe_options.cpp)
+  target_sources(sonovox PRIVATE probe_options.cpp)
+endif()

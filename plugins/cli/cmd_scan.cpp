@@ -13,6 +13,7 @@
 
 #include "cli_util.h"
 #include "commands.h"
+#include "probe_options.h"
 #include "sonovox/gpu/gpu.h"
 #include "sonovox/ultrasound/frame_io.h"
 #include "sonovox/ultrasound/scanner.h"
@@ -26,63 +27,6 @@ constexpr const char* kUsage =
     "[--snap-to-skin] [--depth-mm D --frequency-mhz F --gain-db G --tgc v1,...,v8 --dynamic-range-db R "
     "--focal-depth-mm Z --lines N --samples M --seed S --image W,H] --out us.png [--labels labels.png] "
     "[--envelope env.f32] [--json]";
-
-Result<uint32_t> parse_count(const std::string& option, const std::string& text) {
-  auto v = parse_number(option, text);
-  if (!v) return v.error();
-  if (*v < 0 || *v > 1e9 || std::floor(*v) != *v) {
-    return fail(ErrorCode::InvalidArgument, option, " must be a non-negative integer, got '", text, "'");
-  }
-  return uint32_t(*v);
-}
-
-Status parse_tgc(const std::string& text, std::array<double, 8>& out) {
-  std::stringstream ss(text);
-  std::string item;
-  size_t n = 0;
-  while (std::getline(ss, item, ',')) {
-    if (n == 8) break;
-    auto v = parse_number("--tgc", item);
-    if (!v) return v.error();
-    out[n++] = *v;
-  }
-  if (n != 8 || std::getline(ss, item, ',')) {
-    return fail(ErrorCode::InvalidArgument, "--tgc needs exactly 8 comma-separated dB values, got '", text, "'");
-  }
-  return ok_status();
-}
-
-// Applies the numeric options to `p` (the preset of the chosen probe type).
-Status apply_options(const Args& a, ProbeDesc& p) {
-  struct Num { const char* name; double* dst; };
-  for (const Num& o : {Num{"--depth-mm", &p.depth_mm}, Num{"--frequency-mhz", &p.frequency_mhz},
-                       Num{"--gain-db", &p.gain_db}, Num{"--dynamic-range-db", &p.dynamic_range_db},
-                       Num{"--focal-depth-mm", &p.focal_depth_mm}}) {
-    if (const std::string* s = a.value(o.name)) {
-      auto v = parse_number(o.name, *s);
-      if (!v) return v.error();
-      *o.dst = *v;
-    }
-  }
-  struct Count { const char* name; uint32_t* dst; };
-  for (const Count& o : {Count{"--lines", &p.lines}, Count{"--samples", &p.samples}, Count{"--seed", &p.seed}}) {
-    if (const std::string* s = a.value(o.name)) {
-      auto v = parse_count(o.name, *s);
-      if (!v) return v.error();
-      *o.dst = *v;
-    }
-  }
-  if (const std::string* s = a.value("--tgc")) {
-    if (Status st = parse_tgc(*s, p.tgc_db); !st) return st;
-  }
-  if (const std::string* s = a.value("--image")) {
-    auto v = parse_size("--image", *s);
-    if (!v) return v.error();
-    p.image_width = uint32_t(v->x);
-    p.image_height = uint32_t(v->y);
-  }
-  return validate(p);
-}
 
 nlohmann::json frame_json(const ProbeDesc& p, const UltrasoundFrame& f, const std::string& mapping) {
   nlohmann::json j;
@@ -150,7 +94,7 @@ int cmd_scan(int argc, char** argv) {
   auto type = parse_probe_type(a.value("--probe") ? *a.value("--probe") : "convex");
   if (!type) return report("scan", type.error());
   ProbeDesc probe = probe_preset(*type);
-  if (Status st = apply_options(a, probe); !st) return report("scan", st.error());
+  if (Status st = apply_probe_options(a, probe); !st) return report("scan", st.error());
   ProbePlacement at;
   struct Vec { const char* name; glm::dvec3* dst; };
   for (const Vec& o : {Vec{"--at", &at.position_mm}, Vec{"--beam", &at.beam}, Vec{"--lateral", &at.lateral}}) {

@@ -15,6 +15,12 @@ void usage(std::ostream& os) {
         "  convert BODY OUT.vdb      write a body as a .vdb label grid\n"
         "  slice BODY --origin X,Y,Z --normal X,Y,Z --up X,Y,Z --size W,H --pixel-mm S --out L.png [--color C.png]\n"
         "                            label image of a plane in any orientation (nearest label per pixel)\n"
+        "  pose BODY --rig RIG.gltf --pose POSE.json [--breath PHASE] --out posed.glb\n"
+        "                            the body's skin in a pose (automatic weights), breathing at PHASE (0..1)\n"
+        "  rig make-phantom --out RIG.gltf | rig info RIG.gltf [--json]\n"
+        "                            make the phantom's rig; list a rig's joints, limits and breathing\n"
+        "  batch BODY [--rig R] (--plan PLAN.jsonl | --random N --seed S) --out DIR [--shard I/N] [--resume]\n"
+        "                            labelled datasets: image, label image and JSON record per frame, an index\n"
         "BODY: phantom[:VOXEL_MM] | a folder of PNG label slices | a .vdb file\n"
         "Environment: SONOVOX_GPU=<name substring> forces a Vulkan device; SONOVOX_VALIDATION=1 turns on\n"
         "the validation layers.\n";
@@ -37,6 +43,21 @@ int main(int argc, char** argv) {
 #endif
 #ifdef SONOVOX_CMD_SCAN
     if (cmd == "scan") return sonovox::cli::cmd_scan(argc, argv);
+#endif
+#ifdef SONOVOX_CMD_POSE
+    if (cmd == "pose") return sonovox::cli::cmd_pose(argc, argv);
+#endif
+#ifdef SONOVOX_CMD_RIG
+    if (cmd == "rig") return sonovox::cli::cmd_rig(argc, argv);
+#endif
+#ifdef SONOVOX_CMD_RENDER
+    if (cmd == "render") return sonovox::cli::cmd_render(argc, argv);
+#endif
+#ifdef SONOVOX_CMD_SIM
+    if (cmd == "sim") return sonovox::cli::cmd_sim(argc, argv);
+#endif
+#ifdef SONOVOX_CMD_BATCH
+    if (cmd == "batch") return sonovox::cli::cmd_batch(argc, argv);
 #endif
   } catch (const std::exception& e) {
     std::cerr << "sonovox " << cmd << ": internal error: " << e.what() << "\n";

@@ -93,4 +93,54 @@ SVX_STD430_MEMBER(UsTranslatePush, offset_mm, 16);
 static_assert(offsetof(UsTranslatePush, dispatch) == 0);
 // --- end ultrasound -----------------------------------------------------------------------------
 
+// --- render ---
+SVX_STD430_STRUCT(RenderVertexGpu, 32, 16);
+SVX_STD430_MEMBER(RenderVertexGpu, normal, 16);
+SVX_STD430_STRUCT(RenderFrameUbo, 112, 16);
+SVX_STD430_MEMBER(RenderFrameUbo, eye_mm, 64);
+SVX_STD430_MEMBER(RenderFrameUbo, fill_dir, 96);
+SVX_STD430_STRUCT(RenderDrawPush, 96, 16);
+SVX_STD430_MEMBER(RenderDrawPush, color, 64);
+SVX_STD430_MEMBER(RenderDrawPush, params, 80);
+// The rig's posed skin (GpuSkinner::posed_vertices) draws as it is: same layout as RenderVertexGpu.
+static_assert(sizeof(SkinVertexGpu) == sizeof(RenderVertexGpu) &&
+                  offsetof(SkinVertexGpu, normal) == offsetof(RenderVertexGpu, normal),
+              "SkinVertexGpu and RenderVertexGpu must share one layout");
+// --- end render ---
+
+// --- rig: joints, weights, skinning ---
+SVX_STD430_STRUCT(RigJointGpu, 304, 16);
+SVX_STD430_MEMBER(RigJointGpu, inverse_skinning, 64);
+SVX_STD430_MEMBER(RigJointGpu, dq_scale, 128);
+SVX_STD430_MEMBER(RigJointGpu, dq_real, 192);
+SVX_STD430_MEMBER(RigJointGpu, dq_dual, 208);
+SVX_STD430_MEMBER(RigJointGpu, head_radius, 224);
+SVX_STD430_MEMBER(RigJointGpu, axis, 240);
+SVX_STD430_MEMBER(RigJointGpu, fade, 256);
+SVX_STD430_MEMBER(RigJointGpu, children, 272);
+SVX_STD430_MEMBER(RigJointGpu, info, 288);
+SVX_STD430_STRUCT(SkinRestVertexGpu, 24, 4);
+SVX_STD430_MEMBER(SkinRestVertexGpu, normal_oct, 12);
+SVX_STD430_MEMBER(SkinRestVertexGpu, weights, 20);
+SVX_STD430_STRUCT(SkinVertexGpu, 32, 16);
+SVX_STD430_MEMBER(SkinVertexGpu, normal, 16);
+SVX_STD430_STRUCT(RigSkinPush, 96, 16);
+SVX_STD430_MEMBER(RigSkinPush, method, 16);
+SVX_STD430_MEMBER(RigSkinPush, breath, 24);
+SVX_STD430_MEMBER(RigSkinPush, breath_params, 32);
+static_assert(offsetof(RigSkinPush, dispatch) == 0);
+// --- end rig ---
+// --- rig: breathing ---
+SVX_STD430_STRUCT(RigBreathGpu, 64, 16);
+SVX_STD430_MEMBER(RigBreathGpu, heights, 16);
+SVX_STD430_MEMBER(RigBreathGpu, amounts, 32);
+SVX_STD430_MEMBER(RigBreathGpu, chest, 48);
+static_assert(sizeof(RigBreathGpu) == sizeof(RigSkinPush::breath_params), "RigSkinPush carries one RigBreathGpu");
+// rig: mapping
+SVX_STD430_STRUCT(RigMapParams, 128, 16);
+SVX_STD430_MEMBER(RigMapParams, counts, 16);
+SVX_STD430_MEMBER(RigMapParams, counts_colliders, 32);
+SVX_STD430_MEMBER(RigMapParams, accept, 48);
+SVX_STD430_MEMBER(RigMapParams, breath, 64);
+
 }  // namespace sonovox::gpu::shader

@@ -78,6 +78,13 @@ struct BreathingDesc {
   double chest_expansion_mm = 8.0;    // chest wall moves out (anterior and lateral) this far
   double diaphragm_z_mm = 0.0;        // rest height of the diaphragm's dome top; 0 = derive from joints
   double pelvis_z_mm = 0.0;           // below this nothing moves; 0 = derive from joints
+  double top_z_mm = 0.0;              // above this (base of the neck) nothing moves; 0 = derive from joints
+  // The trunk's cross-section the field lives in: an ellipse centred at (center_x, center_y) with half
+  // axes half_depth (x) and half_width (y); 0 = derive from the shoulder and hip joints.
+  double trunk_center_x_mm = 0.0;
+  double trunk_center_y_mm = 0.0;
+  double trunk_half_depth_mm = 0.0;
+  double trunk_half_width_mm = 0.0;
 };
 
 struct Rig {
@@ -87,5 +94,18 @@ struct Rig {
   std::optional<SkinnedMesh> skin;     // present when the glTF had a skinned mesh
   BreathingDesc breathing;
 };
+
+// The humanoid joint set the shipped rigs share (names, hierarchy, limits, blend radii), parents first:
+// pelvis (root), spine_lower, spine_upper, chest, neck, head, head_end, and per side (.L = +y, .R = -y)
+// clavicle, upper_arm (shoulder), forearm (elbow), hand (wrist), hand_end (finger tips), thigh (hip),
+// shin (knee), foot (ankle), foot_end (toe tips). The *_end joints are tails that only give the last
+// bone of a chain its length; poses leave them alone (limits 0).
+std::vector<std::string> humanoid_joint_names();
+// A rig of that joint set with identity rest rotations and the given rest world positions (mm; every
+// name of humanoid_joint_names() must be present).
+Result<Rig> make_humanoid_rig(const std::vector<std::pair<std::string, glm::dvec3>>& positions_mm,
+                              const std::string& name, const std::string& source);
+// The built-in phantom's rig, from the phantom's own joint centres (sonovox/volume/phantom_rig.h).
+Result<Rig> make_phantom_rig();
 
 }  // namespace sonovox

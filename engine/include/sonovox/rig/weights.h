@@ -13,7 +13,11 @@
 
 #include <glm/vec3.hpp>
 
+#include <vector>
+
+#include "sonovox/gpu/shared.h"
 #include "sonovox/result.h"
+#include "sonovox/rig/deformation.h"
 #include "sonovox/rig/skeleton.h"
 #include "sonovox/volume/label_volume.h"
 
@@ -58,8 +62,17 @@ class OwnershipField {
   std::unique_ptr<Impl> impl_;
 };
 
+// The per-joint table svx_rig_weights() and the skinning shaders read (shaders/sonovox_shared.h
+// RigJointGpu): the field's blend geometry plus the deformation's skinning matrices, their inverses and
+// dual quaternions. deformation.skinning must have one matrix per joint of field.skeleton().
+std::vector<gpu::shader::RigJointGpu> rig_joint_table(const OwnershipField& field, const Deformation& deformation);
+// The same from a skeleton alone (no ownership field needed: the blend geometry depends on the joints only).
+std::vector<gpu::shader::RigJointGpu> rig_joint_table(const Skeleton& skeleton, const Deformation& deformation);
+
 // Weights for every vertex of a rest-pose skin mesh: each vertex takes the owner of the body voxel it
-// lies on (searching a little inward along -normal when it falls on air).
+// lies on (searching a little inward along -normal when it falls on air). The weights are rounded to
+// multiples of 1/255 (summing to exactly 1), the precision GpuSkinner stores, so skin_cpu() and the GPU
+// agree exactly on them. An error names the first vertex that finds no owner within two field voxels.
 Result<SkinInfluences> skin_weights(const SurfaceMesh& skin, const OwnershipField& field);
 
 }  // namespace sonovox

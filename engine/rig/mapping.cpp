@@ -1,0 +1,243 @@
+// The posed -> rest mapping on the CPU: the reference of shaders/rig_map.comp for all three methods.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/glm.hpp>
+
+#include "rig_map_internal.h"
+#include "sonovox/rig/skinning.h"
+
+namespace sonovox {
+namespace rig_map_internal {
+namespace {
+
+bool is_relative(const Skeleton& s, int a, int b) {
+  return s.joints[size_t(a)].parent == b || s.joints[size_t(b)].parent == a;
+}
+
+glm::dmat4 blended_matrix(const Deformation& d, const JointWeights& w) {
+  glm::dmat4 a(0.0);
+  for (int i = 0; i < w.count; ++i) a += double(w.weights[size_t(i)]) * d.skinning[w.joints[size_t(i)]];
+  return a;
+}
+
+}  // namespace
+
+std::vector<MapJoint> map_joints(const OwnershipField& field, const Deformation& deformation,
+                                 const std::vector<double>& reach_mm) {
+  const Skeleton& s = field.skeleton();
+  std::vector<MapJoint> out(s.joints.size());
+  for (size_t j = 0; j < out.size(); ++j) {
+    MapJoint& m = out[j];
+    m.skinning = deformation.skinning[j];
+    m.inverse = glm::inverse(m.skinning);
+    m.rest_head_mm = s.rest_position_mm(int(j));
+    m.posed_head_mm = glm::dvec3(m.skinning * glm::dvec4(m.rest_head_mm, 1.0));
+    m.reach_mm = j < reach_mm.size() ? reach_mm[j] : 0.0;
+  }
+  return out;
+}
+
+glm::dvec3 forward_point(const OwnershipField& field, const Deformation& deformation, const glm::dvec3& q_mm,
+                         int* owner) {
+  const int o = field.owner_at_world(q_mm);
+  if (owner) *owner = o;
+  if (o < 0) return q_mm;
+  const JointWeights w = field.weights_for_owner(o, q_mm);
+  const glm::dvec3 b = q_mm + breath_offset(deformation.breath, q_mm);
+  return glm::dvec3(blended_matrix(deformation, w) * glm::dvec4(b, 1.0));
+}
+
+InverseResult invert_point(const OwnershipField& field, const Deformation& deformation,
+                           const std::vector<MapJoint>& joints, const InverseOptions& options,
+                           const glm::dvec3& p_mm) {
+  const Skeleton& s = field.skeleton();
+  const double accept_mm = options.accept_voxels * field.owners().voxel_mm();
+  // Candidate bones: those whose posed reach contains p; the ones whose own inverse lands in a voxel they
+  // (or a neighbour) own first, then by distance.
+  struct Candidate {
+    double score;
+    int joint;
+    glm::dvec3 q0;
+  };
+  std::vector<Candidate> cands;
+  for (size_t j = 0; j < joints.size(); ++j) {
+    const MapJoint& m = joints[j];
+    if (m.reach_mm <= 0.0) continue;
+    const double d = glm::length(p_mm - m.posed_head_mm);
+    if (d > m.reach_mm * 1.25 + 10.0) continue;
+    const glm::dvec3 q0 = glm::dvec3(m.inverse * glm::dvec4(p_mm, 1.0));
+    const int o = field.owner_at_world(q0);
+    const double tier = o == int(j) ? 0.0 : (o >= 0 && is_relative(s, o, int(j)) ? 1.0 : 2.0);
+    cands.push_back({tier * 1e6 + d, int(j), q0});
+  }
+  std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
+  if (int(cands.size()) > options.max_candidates) cands.resize(size_t(options.max_candidates));
+
+  InverseResult best;
+  best.residual_mm = std::numeric_limits<double>::infinity();
+  for (const Candidate& c : cands) {
+    glm::dvec3 q = c.q0;
+    for (int it = 0; it < options.iterations; ++it) {
+      const int o = field.owner_at_world(q);
+      JointWeights w;
+      if (o < 0) {
+        w.count = 1;
+        w.joints[0] = uint16_t(c.joint);
+        w.weights[0] = 1.0f;
+      } else {
+        w = field.weights_for_owner(o, q);
+      }
+      const glm::dvec3 r = glm::dvec3(glm::inverse(blended_matrix(deformation, w)) * glm::dvec4(p_mm, 1.0));
+      const glm::dvec3 next = r - breath_offset(deformation.breath, q);
+      const double step = glm::length(next - q);
+      q = next;
+      if (step < 1e-4) break;
+    }
+    int owner = -1;
+    double res = glm::length(forward_point(field, deformation, q, &owner) - p_mm);
+    // Where the blend turns fast (a shoulder raised 90 degrees, a hip flexed) the fixed point need not
+    // contract: finish with damped Newton steps on F(q) - p (finite-difference Jacobian).
+    for (int it = 0; it < options.newton_steps && res > accept_mm; ++it) {
+      const glm::dvec3 f0 = forward_point(field, deformation, q);
+      const double h = 0.25 * field.owners().voxel_mm();
+      glm::dmat3 jac;
+      for (int c = 0; c < 3; ++c) {
+        glm::dvec3 dq(0.0);
+        dq[c] = h;
+        jac[c] = (forward_point(field, deformation, q + dq) - f0) / h;
+      }
+      if (!(std::abs(glm::determinant(jac)) > 1e-9)) break;
+      const glm::dvec3 step = glm::inverse(jac) * (p_mm - f0);
+      bool improved = false;
+      for (double t = 1.0; t >= 1.0 / 16.0; t *= 0.5) {
+        const glm::dvec3 qn = q + t * step;
+        const double rn = glm::length(forward_point(field, deformation, qn) - p_mm);
+        if (rn < res) {
+          q = qn;
+          res = rn;
+          improved = true;
+          break;
+        }
+      }
+      if (!improved) break;
+    }
+    forward_point(field, deformation, q, &owner);
+    if (owner < 0) continue;
+    if (res < best.residual_mm) {
+      best.rest = q;
+      best.residual_mm = res;
+      best.candidate = c.joint;
+    }
+    if (res <= accept_mm) {
+      best.inside = true;
+      return best;
+    }
+  }
+  best.inside = false;
+  return best;
+}
+
+}  // namespace rig_map_internal
+
+using namespace rig_map_internal;
+
+std::string_view mapping_mode_name(MappingMode mode) {
+  switch (mode) {
+    case MappingMode::Sphere: return "sphere";
+    case MappingMode::Hull: return "hull";
+    case MappingMode::Inverse: return "inverse";
+  }
+  return "?";
+}
+
+Result<MappingMode> parse_mapping_mode(std::string_view name) {
+  if (name == "sphere") return MappingMode::Sphere;
+  if (name == "hull") return MappingMode::Hull;
+  if (name == "inverse") return MappingMode::Inverse;
+  return fail(ErrorCode::InvalidArgument,
+              "unknown mapping '" + std::string(name) + "': expected sphere, hull or inverse");
+}
+
+RestMapper::RestMapper(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RestMapper::RestMapper(RestMapper&&) noexcept = default;
+RestMapper& RestMapper::operator=(RestMapper&&) noexcept = default;
+RestMapper::~RestMapper() = default;
+
+Result<RestMapper> RestMapper::create(const OwnershipField& field, const Deformation& deformation, MappingMode mode,
+                                      const SkinnedMesh* skin, const InverseOptions& options) {
+  const size_t n = field.skeleton().joints.size();
+  if (deformation.skinning.size() != n)
+    return fail(ErrorCode::InvalidArgument, "mapping: the deformation has " +
+                                                std::to_string(deformation.skinning.size()) +
+                                                " skinning matrices, the rig " + std::to_string(n) + " joints");
+  if (options.iterations < 1 || options.iterations > 64 || options.max_candidates < 1 || options.max_candidates > 8 ||
+      options.newton_steps < 0 || options.newton_steps > 32 ||
+      !(options.accept_voxels > 0.0))
+    return fail(ErrorCode::InvalidArgument, "mapping: inverse options out of range (iterations 1..64, "
+                                            "max_candidates 1..8, newton_steps 0..32, accept_voxels > 0)");
+  auto impl = std::make_unique<Impl>();
+  impl->field = &field;
+  impl->deformation = deformation;
+  impl->mode = mode;
+  impl->options = options;
+  FieldStats stats = gather_field_stats(field);
+  impl->joints = map_joints(field, deformation, stats.reach_mm);
+  if (mode == MappingMode::Sphere) impl->spheres = std::move(stats.spheres);
+  if (mode == MappingMode::Hull) {
+    if (!skin) return fail(ErrorCode::InvalidArgument, "mapping 'hull' needs the rig's skin mesh with weights");
+    auto hulls = build_bone_hulls(*skin, deformation, field);
+    if (!hulls) return hulls.error();
+    impl->hulls = std::move(*hulls);
+  }
+  return RestMapper(std::move(impl));
+}
+
+MappingMode RestMapper::mode() const { return impl_->mode; }
+const std::vector<BoneSphere>& RestMapper::spheres() const { return impl_->spheres; }
+const std::vector<BoneHull>& RestMapper::hulls() const { return impl_->hulls; }
+const Deformation& RestMapper::deformation() const { return impl_->deformation; }
+const OwnershipField& RestMapper::field() const { return *impl_->field; }
+const InverseOptions& RestMapper::options() const { return impl_->options; }
+
+glm::dvec3 RestMapper::forward(const glm::dvec3& rest_mm) const {
+  return forward_point(*impl_->field, impl_->deformation, rest_mm);
+}
+
+std::optional<glm::dvec3> RestMapper::map(const glm::dvec3& p) const {
+  const Impl& m = *impl_;
+  if (m.mode == MappingMode::Inverse) {
+    const InverseResult r = invert_point(*m.field, m.deformation, m.joints, m.options, p);
+    if (!r.inside) return std::nullopt;
+    return r.rest;
+  }
+  int joint = -1;
+  if (m.mode == MappingMode::Sphere) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const BoneSphere& s : m.spheres) {
+      const glm::dvec3 c = glm::dvec3(m.joints[size_t(s.joint)].skinning * glm::dvec4(s.center_mm, 1.0));
+      const double rel = glm::length(p - c) / s.radius_mm;
+      if (rel <= 1.0 && rel < best) {
+        best = rel;
+        joint = s.joint;
+      }
+    }
+  } else {
+    double best = -std::numeric_limits<double>::infinity();
+    for (const BoneHull& h : m.hulls) {
+      if (glm::length(p - h.center_mm) > h.bound_radius_mm) continue;
+      double depth = std::numeric_limits<double>::infinity();
+      for (const glm::dvec4& pl : h.planes) depth = std::min(depth, pl.w - glm::dot(glm::dvec3(pl), p));
+      if (depth >= 0.0 && depth > best) {
+        best = depth;
+        joint = h.joint;
+      }
+    }
+  }
+  if (joint < 0) return std::nullopt;
+  return glm::dvec3(m.joints[size_t(joint)].inverse * glm::dvec4(p, 1.0));
+}
+
+}  // namespace sonovox

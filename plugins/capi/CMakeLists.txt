@@ -1,0 +1,45 @@
+# libsonovox.so: the stable C ABI over the engine's public C++ API (include/sonovox/sonovox.h).
+# Only svx_* symbols are exported: -fvisibility=hidden for our sources and a version script for
+# everything linked in statically (the engine libraries are built with -fPIC: CMAKE_POSITION_INDEPENDENT_CODE).
+if(NOT TARGET sonovox_ultrasound OR NOT TARGET sonovox_mesh)
+  return()
+endif()
+get_filename_component(SONOVOX_CAPI_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+
+add_library(libsonovox SHARED capi_context.cpp capi_body.cpp capi_rig.cpp capi_scan.cpp)
+set_target_properties(libsonovox PROPERTIES
+  OUTPUT_NAME sonovox
+  C_VISIBILITY_PRESET hidden
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sonovox.map)
+target_include_directories(libsonovox PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${SONOVOX_CAPI_ROOT}/engine/include)
+target_compile_definitions(libsonovox PRIVATE SONOVOX_CAPI_BUILD
+  SONOVOX_VERSION_MAJOR=${PROJECT_VERSION_MAJOR} SONOVOX_VERSION_MINOR=${PROJECT_VERSION_MINOR}
+  SONOVOX_VERSION_PATCH=${PROJECT_VERSION_PATCH} SONOVOX_VERSION_STRING="${PROJECT_VERSION}")
+target_link_libraries(libsonovox PRIVATE sonovox_ultrasound sonovox_mesh sonovox_volume sonovox_gpu sonovox_core
+                                         glm::glm Vulkan::Vulkan)
+target_link_options(libsonovox PRIVATE
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/sonovox.map -Wl,--no-undefined -Wl,--exclude-libs,ALL)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(libsonovox PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+endif()
+
+# The rig lands piece by piece: wire what exists (plugins/capi/capi_rig.cpp returns SVX_ERROR_UNSUPPORTED,
+# naming the missing piece, for the rest). SONOVOX_CAPI_RIG=OFF builds the C ABI without the rig.
+option(SONOVOX_CAPI_RIG "Link the rig (poses, breathing, mapping) into libsonovox when engine/rig builds" ON)
+set(_rig_defs)
+if(SONOVOX_CAPI_RIG AND TARGET sonovox_rig)
+  target_link_libraries(libsonovox PRIVATE sonovox_rig)
+  foreach(piece POSE:pose DEFORMATION:deformation POSED_BODY:posed_body)
+    string(REPLACE ":" ";" piece ${piece})
+    list(GET piece 0 def)
+    list(GET piece 1 file)
+    if(EXISTS ${SONOVOX_CAPI_ROOT}/engine/rig/${file}.cpp)
+      list(APPEND _rig_defs SVX_CAPI_HAVE_${def}=1)
+    endif()
+  endforeach()
+endif()
+target_compile_definitions(libsonovox PRIVATE ${_rig_defs})
+message(STATUS "libsonovox: rig pieces wired: ${_rig_defs}")

@@ -1,0 +1,142 @@
+#pragma once
+// Internals of the C ABI: what the opaque handles hold, the exception/status boundary and the
+// struct_size-aware descriptor readers. Only plugins/capi/*.cpp include this.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <new>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sonovox/gpu/gpu.h"
+#include "sonovox/result.h"
+#include "sonovox/rig/pose.h"
+#include "sonovox/rig/skeleton.h"
+#include "sonovox/sonovox.h"
+#include "sonovox/ultrasound/probe.h"
+#include "sonovox/ultrasound/scanner.h"
+#include "sonovox/volume/slice.h"
+#include "sonovox/volume/label_volume.h"
+
+struct svx_context {
+  std::unique_ptr<sonovox::gpu::Context> gpu;  // on the heap: scanners keep a pointer to it
+  std::string last_error;
+};
+
+struct svx_body {
+  svx_context* ctx = nullptr;
+  sonovox::LabelVolume volume;
+};
+
+struct svx_rig {
+  svx_context* ctx = nullptr;
+  sonovox::Rig rig;
+};
+
+struct svx_simulator {
+  svx_context* ctx = nullptr;
+  svx_body* body = nullptr;
+  svx_rig* rig = nullptr;
+  std::optional<sonovox::Scanner> scanner;
+  // Body state: the pose (rest when empty), the breathing phase and model, the posed -> rest mapping.
+  sonovox::Pose pose;
+  double breath_phase = 0.0;
+  svx_breath_model breath_model = SVX_BREATH_ORGAN_MOTION;
+  svx_mapping_mode mapping = SVX_MAPPING_IDENTITY;
+  // The last scan's stage timings (GPU stages, then host stages).
+  std::vector<std::pair<std::string, double>> stages;
+  // Scans into a host VkImage: a staging buffer, one command buffer and its fence.
+  sonovox::gpu::CommandPool copy_pool;
+  VkCommandBuffer copy_cmd = VK_NULL_HANDLE;
+  sonovox::gpu::Fence copy_fence;
+  sonovox::gpu::Buffer copy_staging;
+  bool copy_pending = false;
+  // The posed body (engine/rig PosedBody + the GPU mapping stage), made on first use (capi_rig.cpp).
+  struct RigState;
+  std::unique_ptr<RigState> rig_state;
+  bool rig_dirty = true;  // pose, breath or mapping changed since the mapping was last built
+  svx_simulator();
+  ~svx_simulator();
+};
+
+namespace sonovox::capi_internal {
+
+svx_status to_status(ErrorCode code);
+// Records "function: message" in the context (when known) and in this thread's slot; returns `code`.
+svx_status set_error(svx_context* ctx, svx_status code, const std::string& message);
+svx_status set_error(svx_context* ctx, const Error& error);
+const char* thread_last_error();
+
+// Runs `body` (returning svx_status) and turns every escaping exception into a status + message.
+template <class Body>
+svx_status guard(svx_context* ctx, const char* function, Body&& body) noexcept {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    try { return set_error(ctx, SVX_ERROR_OUT_OF_MEMORY, std::string(function) + ": out of host memory"); } catch (...) {}
+    return SVX_ERROR_OUT_OF_MEMORY;
+  } catch (const std::exception& e) {
+    try { return set_error(ctx, SVX_ERROR_INTERNAL, std::string(function) + ": internal error: " + e.what()); } catch (...) {}
+    return SVX_ERROR_INTERNAL;
+  } catch (...) {
+    try { return set_error(ctx, SVX_ERROR_INTERNAL, std::string(function) + ": unknown internal error"); } catch (...) {}
+    return SVX_ERROR_INTERNAL;
+  }
+}
+
+// A caller descriptor read field by field up to its struct_size: fields past it keep `defaults`.
+// InvalidArgument when the pointer is NULL or struct_size is below the first published size.
+template <class T>
+svx_status read_desc(svx_context* ctx, const char* function, const char* what, const T* in, const T& defaults,
+                     T& out, size_t min_size = sizeof(T)) {
+  if (in == nullptr) return set_error(ctx, SVX_ERROR_INVALID_ARGUMENT, std::string(function) + ": " + what + " is NULL");
+  if (in->struct_size < min_size) {
+    return set_error(ctx, SVX_ERROR_INVALID_ARGUMENT,
+                     std::string(function) + ": " + what + "->struct_size is " + std::to_string(in->struct_size) +
+                         ", expected at least " + std::to_string(min_size) + " (sizeof(" + what +
+                         ") when this library was built; set it with sizeof or the *_init function)");
+  }
+  out = defaults;
+  std::memcpy(static_cast<void*>(&out), static_cast<const void*>(in), std::min<size_t>(in->struct_size, sizeof(T)));
+  out.struct_size = uint32_t(sizeof(T));
+  return SVX_OK;
+}
+
+// Writes `value` into a caller output struct, at most its struct_size bytes (struct_size kept).
+template <class T>
+svx_status write_out(svx_context* ctx, const char* function, const char* what, T* out, const T& value,
+                     size_t min_size = sizeof(T)) {
+  if (out == nullptr) return set_error(ctx, SVX_ERROR_INVALID_ARGUMENT, std::string(function) + ": " + what + " is NULL");
+  if (out->struct_size < min_size) {
+    return set_error(ctx, SVX_ERROR_INVALID_ARGUMENT,
+                     std::string(function) + ": " + what + "->struct_size is " + std::to_string(out->struct_size) +
+                         ", expected at least " + std::to_string(min_size));
+  }
+  const uint32_t size = out->struct_size;
+  std::memcpy(static_cast<void*>(out), static_cast<const void*>(&value), std::min<size_t>(size, sizeof(T)));
+  out->struct_size = size;
+  return SVX_OK;
+}
+
+inline svx_status null_arg(svx_context* ctx, const char* function, const char* what) {
+  return set_error(ctx, SVX_ERROR_INVALID_ARGUMENT, std::string(function) + ": " + what + " is NULL");
+}
+
+// Probe and placement conversions (validated by the engine's validate()).
+svx_status to_probe(svx_context* ctx, const char* function, const svx_probe_desc* in, ProbeDesc& out);
+svx_status to_placement(svx_context* ctx, const char* function, const svx_placement* in, ProbePlacement& out,
+                        bool& snap);
+svx_probe_desc from_probe(const ProbeDesc& p);
+
+// Rig state -> the scanner's mapping and the slice's point map (capi_rig.cpp). Ok with identity when the
+// body is in its rest pose; Unsupported naming the missing engine piece otherwise.
+bool at_rest(const svx_simulator& sim);
+Status apply_body_state(svx_simulator& sim);
+Status slice_point_map(svx_simulator& sim, PointMapFn& map);
+// snap_to_skin on the posed body (the rest volume's snap_to_skin when at rest).
+Result<ProbePlacement> snap_posed(svx_simulator& sim, const ProbePlacement& at, double search_mm);
+
+}  // namespace sonovox::capi_internal

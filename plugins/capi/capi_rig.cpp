@@ -1,0 +1,307 @@
+// C ABI: rigs, poses, breathing and the posed -> rest mapping, through engine/rig's PosedBody (the same
+// object the CLI and the simulator use).
+//
+// The rig subsystem lands piece by piece; plugins/capi/CMakeLists.txt defines SVX_CAPI_HAVE_POSE /
+// _DEFORMATION / _POSED_BODY when engine/rig/{pose,deformation,posed_body}.cpp exist (and the option
+// SONOVOX_CAPI_RIG is on). A call whose engine piece is not built validates its arguments and returns
+// SVX_ERROR_UNSUPPORTED naming the missing piece.
+#include "capi_internal.h"
+
+#if SVX_CAPI_HAVE_POSED_BODY
+#include "sonovox/rig/mapping.h"
+#include "sonovox/rig/posed_body.h"
+#endif
+
+namespace ci = sonovox::capi_internal;
+using namespace sonovox;
+
+struct svx_simulator::RigState {
+#if SVX_CAPI_HAVE_POSED_BODY
+  std::optional<PosedBody> posed;
+  std::shared_ptr<RigPointMapping> gpu_map;
+  std::optional<RestMapper> mapper;
+#endif
+};
+
+svx_simulator::svx_simulator() = default;
+svx_simulator::~svx_simulator() {
+  if (copy_pending && copy_fence) (void)copy_fence.wait();
+}
+
+namespace sonovox::capi_internal {
+
+bool at_rest(const svx_simulator& sim) {
+  const bool rest_pose = sim.pose.rotations.empty() && sim.pose.root == glm::dmat4(1.0);
+  const double phase = sim.breath_phase - std::floor(sim.breath_phase);
+  const bool exhaled = sim.breath_model == SVX_BREATH_NONE || phase == 0.0;
+  return sim.rig == nullptr || (rest_pose && exhaled);
+}
+
+#if SVX_CAPI_HAVE_POSED_BODY
+namespace {
+
+MappingMode engine_mode(svx_mapping_mode m) {
+  return m == SVX_MAPPING_SPHERE ? MappingMode::Sphere : m == SVX_MAPPING_HULL ? MappingMode::Hull : MappingMode::Inverse;
+}
+
+// Brings the PosedBody, the CPU mapper and the GPU mapping up to date with the simulator's state.
+Status update_rig_state(svx_simulator& sim) {
+  if (!sim.rig_state) sim.rig_state = std::make_unique<svx_simulator::RigState>();
+  auto& r = *sim.rig_state;
+  if (!r.posed) {
+    auto posed = PosedBody::create(sim.body->volume, sim.rig->rig);
+    if (!posed) return posed.error();
+    r.posed.emplace(std::move(posed).value());
+    sim.rig_dirty = true;
+  }
+  if (!sim.rig_dirty) return ok_status();
+  if (sim.mapping == SVX_MAPPING_IDENTITY) {
+    return fail(ErrorCode::InvalidArgument, "the body is posed or breathing but the mapping is IDENTITY: choose "
+                                            "SVX_MAPPING_SPHERE, HULL or INVERSE (svx_simulator_set_mapping)");
+  }
+  BreathState breath;
+  breath.phase = sim.breath_phase;
+  breath.model = sim.breath_model == SVX_BREATH_BONE_SCALE ? BreathModel::BoneScale
+                 : sim.breath_model == SVX_BREATH_NONE     ? BreathModel::None
+                                                           : BreathModel::OrganMotion;
+  if (Status st = r.posed->set_pose(sim.pose, breath); !st) return st;
+  auto mapper = r.posed->mapper(engine_mode(sim.mapping));
+  if (!mapper) return mapper.error();
+  r.mapper.emplace(std::move(mapper).value());
+  if (!r.gpu_map) {
+    auto gpu_map = RigPointMapping::create(*sim.ctx->gpu, r.posed->field());
+    if (!gpu_map) return gpu_map.error();
+    r.gpu_map = std::shared_ptr<RigPointMapping>(std::move(gpu_map).value());
+  }
+  if (Status st = r.gpu_map->set(*r.mapper); !st) return st;
+  sim.rig_dirty = false;
+  return ok_status();
+}
+
+}  // namespace
+#endif
+
+Status apply_body_state(svx_simulator& sim) {
+  if (at_rest(sim)) {
+    sim.scanner->set_mapping(nullptr);  // identity: rest == posed
+    return ok_status();
+  }
+#if SVX_CAPI_HAVE_POSED_BODY
+  if (Status st = update_rig_state(sim); !st) return st;
+  sim.scanner->set_mapping(sim.rig_state->gpu_map);
+  return ok_status();
+#else
+  return fail(ErrorCode::Unsupported, "posed or breathing scans need engine/rig's PosedBody and mapping "
+                                      "(engine/rig/posed_body.cpp), which this build of libsonovox does not have; "
+                                      "the rest pose (no pose, breath phase 0) scans today");
+#endif
+}
+
+Status slice_point_map(svx_simulator& sim, PointMapFn& map) {
+  map = {};
+  if (at_rest(sim)) return ok_status();
+#if SVX_CAPI_HAVE_POSED_BODY
+  if (Status st = update_rig_state(sim); !st) return st;
+  const RestMapper* mapper = &*sim.rig_state->mapper;
+  map = [mapper](const glm::dvec3& p) {  // outside the body: far outside the grid (air)
+    const std::optional<glm::dvec3> q = mapper->map(p);
+    return q ? *q : glm::dvec3(1e9);
+  };
+  return ok_status();
+#else
+  return fail(ErrorCode::Unsupported, "slices of a posed or breathing body need engine/rig's PosedBody "
+                                      "(engine/rig/posed_body.cpp), not in this build; the rest pose slices today");
+#endif
+}
+
+Result<ProbePlacement> snap_posed(svx_simulator& sim, const ProbePlacement& at, double search_mm) {
+  PointMapFn map;
+  if (Status st = slice_point_map(sim, map); !st) return st.error();
+  if (!map) return snap_to_skin(sim.body->volume, at, search_mm);
+  // The rest volume's snap_to_skin, with every posed point mapped back to the rest pose first.
+  if (Status st = validate(at); !st) return st.error();
+  const LabelVolume& body = sim.body->volume;
+  const glm::dvec3 b = glm::normalize(at.beam);
+  const double step = 0.25 * body.voxel_mm();
+  auto tissue = [&](const glm::dvec3& p) { return body.label_at_world(map(p)) != 0; };
+  const bool inside = tissue(at.position_mm);
+  const double dir = inside ? -1.0 : 1.0;
+  for (double s = step; s <= search_mm; s += step) {
+    const glm::dvec3 q = at.position_mm + dir * s * b;
+    const bool t = tissue(q);
+    if (inside && !t) {
+      ProbePlacement out = at;
+      out.position_mm = q + step * b;
+      return out;
+    }
+    if (!inside && t) {
+      ProbePlacement out = at;
+      out.position_mm = q;
+      return out;
+    }
+  }
+  return fail(ErrorCode::NotFound, "snap to skin (posed body): no skin surface within ", search_mm, " mm of (",
+              at.position_mm.x, ", ", at.position_mm.y, ", ", at.position_mm.z, ") along the beam axis");
+}
+
+}  // namespace sonovox::capi_internal
+
+namespace {
+
+#if SVX_CAPI_HAVE_POSE
+svx_status set_pose(svx_simulator* sim, const char* fn, Result<Pose> pose) {
+  if (!pose) return ci::set_error(sim->ctx, ci::to_status(pose.error().code), std::string(fn) + ": " + pose.error().message);
+  if (Status st = check_pose(sim->rig->rig.skeleton, *pose); !st) {
+    return ci::set_error(sim->ctx, ci::to_status(st.error().code), std::string(fn) + ": " + st.error().message);
+  }
+  sim->pose = std::move(pose).value();
+  sim->rig_dirty = true;
+  return SVX_OK;
+}
+#endif
+
+svx_status need_rig(svx_simulator* sim, const char* fn) {
+  if (sim->rig != nullptr) return SVX_OK;
+  return ci::set_error(sim->ctx, SVX_ERROR_INVALID_ARGUMENT,
+                       std::string(fn) + ": the simulator has no rig (svx_simulator_desc.rig was NULL): the body "
+                                         "can only be scanned in its rest pose");
+}
+
+}  // namespace
+
+extern "C" {
+
+SVX_API svx_status svx_rig_load(svx_context* ctx, const char* path, svx_rig** out_rig) {
+  constexpr const char* fn = "svx_rig_load";
+  return ci::guard(ctx, fn, [&]() -> svx_status {
+    if (ctx == nullptr) return ci::null_arg(nullptr, fn, "ctx");
+    if (out_rig == nullptr) return ci::null_arg(ctx, fn, "out_rig");
+    *out_rig = nullptr;
+    if (path == nullptr) return ci::null_arg(ctx, fn, "path");
+#if SVX_CAPI_HAVE_POSED_BODY
+    auto rig = load_rig_spec(path);
+    if (!rig) return ci::set_error(ctx, ci::to_status(rig.error().code), std::string(fn) + ": " + rig.error().message);
+    auto h = std::make_unique<svx_rig>();
+    h->ctx = ctx;
+    h->rig = std::move(rig).value();
+    *out_rig = h.release();
+    return SVX_OK;
+#else
+    return ci::set_error(ctx, SVX_ERROR_UNSUPPORTED,
+                         std::string(fn) + ": '" + path + "': this build has no rig loader (engine/rig/posed_body.cpp, gltf_io.cpp)");
+#endif
+  });
+}
+
+SVX_API svx_status svx_rig_destroy(svx_rig* rig) {
+  return ci::guard(rig ? rig->ctx : nullptr, "svx_rig_destroy", [&]() -> svx_status {
+    delete rig;
+    return SVX_OK;
+  });
+}
+
+SVX_API svx_status svx_rig_joint_count(svx_rig* rig, uint32_t* out_count) {
+  constexpr const char* fn = "svx_rig_joint_count";
+  return ci::guard(rig ? rig->ctx : nullptr, fn, [&]() -> svx_status {
+    if (rig == nullptr) return ci::null_arg(nullptr, fn, "rig");
+    if (out_count == nullptr) return ci::null_arg(rig->ctx, fn, "out_count");
+    *out_count = uint32_t(rig->rig.skeleton.joints.size());
+    return SVX_OK;
+  });
+}
+
+SVX_API svx_status svx_rig_joint_name(svx_rig* rig, uint32_t index, char* buffer, size_t buffer_size) {
+  constexpr const char* fn = "svx_rig_joint_name";
+  return ci::guard(rig ? rig->ctx : nullptr, fn, [&]() -> svx_status {
+    if (rig == nullptr) return ci::null_arg(nullptr, fn, "rig");
+    if (buffer == nullptr) return ci::null_arg(rig->ctx, fn, "buffer");
+    const auto& joints = rig->rig.skeleton.joints;
+    if (index >= joints.size()) {
+      return ci::set_error(rig->ctx, SVX_ERROR_INVALID_ARGUMENT, std::string(fn) + ": joint index " + std::to_string(index) +
+                                                                     " out of range (the rig has " + std::to_string(joints.size()) + ")");
+    }
+    const std::string& name = joints[index].name;
+    if (buffer_size < name.size() + 1) {
+      return ci::set_error(rig->ctx, SVX_ERROR_BUFFER_TOO_SMALL, std::string(fn) + ": needs " + std::to_string(name.size() + 1) +
+                                                                     " bytes, buffer_size is " + std::to_string(buffer_size));
+    }
+    std::memcpy(buffer, name.c_str(), name.size() + 1);
+    return SVX_OK;
+  });
+}
+
+SVX_API svx_status svx_simulator_set_pose_json(svx_simulator* sim, const char* json) {
+  constexpr const char* fn = "svx_simulator_set_pose_json";
+  return ci::guard(sim ? sim->ctx : nullptr, fn, [&]() -> svx_status {
+    if (sim == nullptr) return ci::null_arg(nullptr, fn, "sim");
+    if (svx_status st = need_rig(sim, fn); st != SVX_OK) return st;
+    if (json == nullptr) {
+      sim->pose = Pose{};
+      sim->rig_dirty = true;
+      return SVX_OK;
+    }
+#if SVX_CAPI_HAVE_POSE
+    return set_pose(sim, fn, parse_pose_json(json, "pose JSON"));
+#else
+    return ci::set_error(sim->ctx, SVX_ERROR_UNSUPPORTED, std::string(fn) + ": this build has no pose parser (engine/rig/pose.cpp)");
+#endif
+  });
+}
+
+SVX_API svx_status svx_simulator_set_pose_file(svx_simulator* sim, const char* path) {
+  constexpr const char* fn = "svx_simulator_set_pose_file";
+  return ci::guard(sim ? sim->ctx : nullptr, fn, [&]() -> svx_status {
+    if (sim == nullptr) return ci::null_arg(nullptr, fn, "sim");
+    if (svx_status st = need_rig(sim, fn); st != SVX_OK) return st;
+    if (path == nullptr) {
+      sim->pose = Pose{};
+      sim->rig_dirty = true;
+      return SVX_OK;
+    }
+#if SVX_CAPI_HAVE_POSE
+#if SVX_CAPI_HAVE_POSED_BODY
+    return set_pose(sim, fn, load_pose_spec(path));  // a path or a shipped pose's name
+#else
+    return set_pose(sim, fn, load_pose(path));
+#endif
+#else
+    return ci::set_error(sim->ctx, SVX_ERROR_UNSUPPORTED,
+                         std::string(fn) + ": '" + path + "': this build has no pose loader (engine/rig/pose.cpp)");
+#endif
+  });
+}
+
+SVX_API svx_status svx_simulator_set_breath(svx_simulator* sim, double phase, svx_breath_model model) {
+  constexpr const char* fn = "svx_simulator_set_breath";
+  return ci::guard(sim ? sim->ctx : nullptr, fn, [&]() -> svx_status {
+    if (sim == nullptr) return ci::null_arg(nullptr, fn, "sim");
+    if (!std::isfinite(phase)) {
+      return ci::set_error(sim->ctx, SVX_ERROR_INVALID_ARGUMENT, std::string(fn) + ": phase must be finite (NaN/Inf given)");
+    }
+    if (model < SVX_BREATH_ORGAN_MOTION || model > SVX_BREATH_NONE) {
+      return ci::set_error(sim->ctx, SVX_ERROR_INVALID_ARGUMENT,
+                           std::string(fn) + ": model " + std::to_string(int(model)) + " is not an svx_breath_model (0..2)");
+    }
+    if (svx_status st = need_rig(sim, fn); st != SVX_OK) return st;
+    sim->breath_phase = phase;
+    sim->breath_model = model;
+    sim->rig_dirty = true;
+    return SVX_OK;
+  });
+}
+
+SVX_API svx_status svx_simulator_set_mapping(svx_simulator* sim, svx_mapping_mode mode) {
+  constexpr const char* fn = "svx_simulator_set_mapping";
+  return ci::guard(sim ? sim->ctx : nullptr, fn, [&]() -> svx_status {
+    if (sim == nullptr) return ci::null_arg(nullptr, fn, "sim");
+    if (mode < SVX_MAPPING_IDENTITY || mode > SVX_MAPPING_INVERSE) {
+      return ci::set_error(sim->ctx, SVX_ERROR_INVALID_ARGUMENT,
+                           std::string(fn) + ": mode " + std::to_string(int(mode)) + " is not an svx_mapping_mode (0..3)");
+    }
+    sim->mapping = mode;
+    sim->rig_dirty = true;
+    return SVX_OK;
+  });
+}
+
+}  // extern "C"

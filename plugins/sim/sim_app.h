@@ -1,0 +1,24 @@
+#pragma once
+// The simulator application: options, the frame loop, the ImGui panels and the probe/camera controls.
+#include <string>
+
+namespace sonovox::sim {
+
+struct SimOptions {
+  std::string body = "phantom";
+  std::string rig;              // not wired yet: refused
+  std::string replay;           // input replay file (sim_replay.h)
+  std::string screenshot;       // PNG written after the last frame (with --frames)
+  int frames = 0;               // 0: run until the window closes
+  int width = 1280, height = 720;
+  int msaa = 4;
+  size_t skin_triangles = 60'000;  // display skin budget (decimated marching-cubes skin)
+  bool tissues = true;
+  bool bench = false;           // print frame-time medians as JSON at exit
+};
+
+// Exit codes as the CLI's: 0 ok, 2 bad argument, 3 not found, 5 unsupported, ...
+int run_sim(const SimOptions& options);
+int sim_main(int argc, char** argv);
+
+}  // namespace sonovox::sim

@@ -1,0 +1,193 @@
+#version 460
+// Posed -> rest mapping of sample points, in place (RigPointMapping, engine/rig/mapping_gpu.cpp). The CPU
+// reference is engine/rig/mapping.cpp; the methods and their selection rules are the same:
+//   kRigMapSphere  the posed bone sphere that contains p most deeply (|p - c| / r smallest)
+//   kRigMapHull    the posed bone hull that contains p most deeply (largest min plane distance)
+//   kRigMapInverse fixed-point inversion of the blended deformation with the ownership field's weights
+// Points that map outside the body are written as kRigMapOutside (far outside every grid), w = 0.
+#extension GL_GOOGLE_include_directive : require
+#include "sonovox_shared.h"
+layout(local_size_x_id = kSpecLocalSizeX) in;
+layout(constant_id = 1) const uint kMode = 2u;
+
+layout(std430, binding = 0) buffer Points { vec4 points[]; };
+layout(std430, binding = 1) readonly buffer NanoGrid { uint pnanovdb_buf_data[]; };  // owners: joint + 1
+layout(std430, binding = 2) readonly buffer Joints { RigJointGpu svx_rig_joints[]; };
+layout(std430, binding = 3) readonly buffer MapJoints { vec4 map_joints[]; };  // posed head xyz, reach
+layout(std430, binding = 4) readonly buffer Colliders { vec4 colliders[]; };
+layout(std430, binding = 5) readonly buffer Params { RigMapParams P; };
+layout(push_constant, std430) uniform Push { DispatchBase dispatch; } pc;
+
+#include "nano_labels.glsl"
+#define SVX_RIG_JOINTS_DECLARED
+#include "rig_weights.glsl"
+#include "rig_breath.glsl"
+
+pnanovdb_readaccessor_t acc;
+
+// Owner joint at q (nearest voxel), -1 outside the body.
+int owner_at(vec3 q) {
+  vec3 f = (q - P.field_origin_voxel.xyz) / P.field_origin_voxel.w;
+  if (any(greaterThan(abs(f), vec3(1.0e6)))) return -1;
+  uint v = svx_label_at(acc, ivec3(floor(f + 0.5)));
+  return v == 0u ? -1 : int(v) - 1;
+}
+
+vec3 xform(mat4 m, vec3 p) { return (m * vec4(p, 1.0)).xyz; }
+
+mat4 blended(uvec4 joints, vec4 weights) {
+  mat4 a = mat4(0.0);
+  for (int i = 0; i < 4; ++i)
+    if (weights[i] > 0.0) a += weights[i] * svx_rig_joints[joints[i]].skinning;
+  return a;
+}
+
+vec3 forward(vec3 q, out int owner) {
+  owner = owner_at(q);
+  if (owner < 0) return q;
+  uvec4 j;
+  vec4 w;
+  svx_rig_weights(uint(owner), q, j, w);
+  vec3 b = q + (P.counts.w != 0u ? svx_breath_offset(P.breath, q) : vec3(0.0));
+  return xform(blended(j, w), b);
+}
+
+bool is_relative(int a, int b) {
+  return svx_rig_joints[a].info.x == uint(b) || svx_rig_joints[b].info.x == uint(a);
+}
+
+// Returns the rest point, w = 1 inside the body, 0 outside.
+vec4 map_inverse(vec3 p) {
+  const uint kMaxCand = 8u;
+  float score[kMaxCand];
+  int cand[kMaxCand];
+  uint n = 0u;
+  uint max_c = min(P.counts.z, kMaxCand);
+  for (uint j = 0u; j < P.counts.x; ++j) {
+    vec4 hr = map_joints[j];
+    if (hr.w <= 0.0) continue;
+    float d = length(p - hr.xyz);
+    if (d > hr.w * 1.25 + 10.0) continue;
+    vec3 q0 = xform(svx_rig_joints[j].inverse_skinning, p);
+    int o = owner_at(q0);
+    float tier = o == int(j) ? 0.0 : ((o >= 0 && is_relative(o, int(j))) ? 1.0 : 2.0);
+    float s = tier * 1.0e6 + d;
+    // insertion into the sorted list of the best max_c
+    if (n < max_c) {
+      n++;
+    } else if (s >= score[n - 1u]) {
+      continue;
+    }
+    int k = int(n) - 1;
+    while (k > 0 && score[k - 1] > s) {
+      score[k] = score[k - 1];
+      cand[k] = cand[k - 1];
+      k--;
+    }
+    score[k] = s;
+    cand[k] = int(j);
+  }
+  vec4 best = vec4(0.0);
+  float best_res = 3.0e38;
+  for (uint c = 0u; c < n; ++c) {
+    int jc = cand[c];
+    vec3 q = xform(svx_rig_joints[jc].inverse_skinning, p);
+    for (uint it = 0u; it < P.counts.y; ++it) {
+      int o = owner_at(q);
+      uvec4 j = uvec4(uint(jc), 0u, 0u, 0u);
+      vec4 w = vec4(1.0, 0.0, 0.0, 0.0);
+      if (o >= 0) svx_rig_weights(uint(o), q, j, w);
+      mat4 a = blended(j, w);
+      mat3 ai = inverse(mat3(a));
+      vec3 r = ai * (p - a[3].xyz);
+      vec3 next = r - (P.counts.w != 0u ? svx_breath_offset(P.breath, q) : vec3(0.0));
+      float step = length(next - q);
+      q = next;
+      if (step < 1.0e-4) break;
+    }
+    int owner;
+    float res = length(forward(q, owner) - p);
+    // Damped Newton steps when the fixed point did not converge (fast-turning blends).
+    for (uint it = 0u; it < P.counts_colliders.y && res > P.accept.x; ++it) {
+      vec3 f0 = forward(q, owner);
+      float h = 0.25 * P.field_origin_voxel.w;
+      mat3 jac;
+      for (int c = 0; c < 3; ++c) {
+        vec3 dq = vec3(0.0);
+        dq[c] = h;
+        jac[c] = (forward(q + dq, owner) - f0) / h;
+      }
+      if (!(abs(determinant(jac)) > 1.0e-9)) break;
+      vec3 step = inverse(jac) * (p - f0);
+      bool improved = false;
+      for (float t = 1.0; t >= 1.0 / 16.0; t *= 0.5) {
+        vec3 qn = q + t * step;
+        float rn = length(forward(qn, owner) - p);
+        if (rn < res) {
+          q = qn;
+          res = rn;
+          improved = true;
+          break;
+        }
+      }
+      if (!improved) break;
+    }
+    forward(q, owner);
+    if (owner < 0) continue;
+    if (res < best_res) {
+      best_res = res;
+      best = vec4(q, 0.0);
+    }
+    if (res <= P.accept.x) return vec4(q, 1.0);
+  }
+  return vec4(best.xyz, 0.0);
+}
+
+// Seed's methods: colliders hold, for spheres, (posed centre, radius) + (joint, 0, 0, 0) per sphere; for
+// hulls a header (centre, bound radius) + (joint, first plane, plane count, 0) per hull, then the planes.
+vec4 map_collider(vec3 p) {
+  int joint = -1;
+  if (kMode == kRigMapSphere) {
+    float best = 3.0e38;
+    for (uint s = 0u; s < P.counts_colliders.x; ++s) {
+      vec4 cr = colliders[2u * s];
+      float rel = length(p - cr.xyz) / cr.w;
+      if (rel <= 1.0 && rel < best) {
+        best = rel;
+        joint = int(colliders[2u * s + 1u].x);
+      }
+    }
+  } else {
+    float best = -3.0e38;
+    for (uint h = 0u; h < P.counts_colliders.x; ++h) {
+      vec4 cb = colliders[2u * h];
+      if (length(p - cb.xyz) > cb.w) continue;
+      vec4 info = colliders[2u * h + 1u];
+      uint first = uint(info.y), count = uint(info.z);
+      float depth = 3.0e38;
+      for (uint k = 0u; k < count; ++k) {
+        vec4 pl = colliders[first + k];
+        depth = min(depth, pl.w - dot(pl.xyz, p));
+        if (depth < 0.0) break;
+      }
+      if (depth >= 0.0 && depth > best) {
+        best = depth;
+        joint = int(info.x);
+      }
+    }
+  }
+  if (joint < 0) return vec4(vec3(kRigMapOutside), 0.0);
+  vec3 q = xform(svx_rig_joints[joint].inverse_skinning, p);
+  return vec4(q, owner_at(q) >= 0 ? 1.0 : 0.0);
+}
+
+void main() {
+  uint i = pc.dispatch.base + gl_GlobalInvocationID.x;
+  if (i >= pc.dispatch.count) return;
+  acc = svx_labels_accessor();
+  vec3 p = points[i].xyz;
+  vec4 r = kMode == kRigMapInverse ? map_inverse(p) : map_collider(p);
+  // Inverse: a point with no accepted preimage is outside the body. Colliders: the containing bone's
+  // inverse (w = 0 when that lands outside the body: it reads air there anyway).
+  points[i] = (kMode == kRigMapInverse && r.w == 0.0) ? vec4(vec3(kRigMapOutside), 0.0) : r;
+}

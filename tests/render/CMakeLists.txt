@@ -1,0 +1,20 @@
+# Render tests: CPU tests of the display meshes and plane geometry (test_render_cpu) and Vulkan tests of
+# the 3D view (test_render: golden images on lavapipe, validation on, zero messages allowed).
+# The simulator's window test (Xvfb) is added by plugins/sim when it is built.
+if(NOT TARGET sonovox_render)
+  return()
+endif()
+get_filename_component(SONOVOX_RENDER_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+
+add_executable(test_render_cpu test_render_cpu.cpp)
+target_include_directories(test_render_cpu PRIVATE ${SONOVOX_RENDER_ROOT}/engine)
+target_link_libraries(test_render_cpu PRIVATE sonovox_render sonovox_test_common)
+catch_discover_tests(test_render_cpu DISCOVERY_MODE PRE_TEST TEST_PREFIX "render: " PROPERTIES LABELS "render")
+
+add_executable(test_render test_render_golden.cpp)
+target_include_directories(test_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${SONOVOX_RENDER_ROOT}/tests/gpu
+                                               ${SONOVOX_RENDER_ROOT}/engine)
+target_link_libraries(test_render PRIVATE sonovox_render sonovox_test_common PNG::PNG)
+target_compile_definitions(test_render PRIVATE SONOVOX_RENDER_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+catch_discover_tests(test_render DISCOVERY_MODE PRE_TEST TEST_PREFIX "render: "
+  PROPERTIES LABELS "render;gpu" TIMEOUT 900)

@@ -1,0 +1,126 @@
+// CPU tests of engine/render: cameras, the probe body, decimation, where the imaging plane lies.
+#include <cmath>
+
+#include <catch2/catch_approx.hpp>
+#include <catch2/catch_test_macros.hpp>
+
+#include "render/renderer_internal.h"
+#include "sonovox/render/camera.h"
+#include "sonovox/render/mesh.h"
+
+using namespace sonovox;
+using namespace sonovox::render;
+using Catch::Approx;
+
+TEST_CASE("the look-at camera puts the target at the image centre and up at the top", "[cpu]") {
+  Camera c{.eye_mm = {1000, 0, 900}, .target_mm = {0, 0, 900}, .up = {0, 0, 1}};
+  REQUIRE(validate(c).ok());
+  const glm::mat4 vp = view_projection(c, 1.5);
+  glm::vec4 t = vp * glm::vec4(0, 0, 900, 1);
+  CHECK(t.x / t.w == Approx(0).margin(1e-5));
+  CHECK(t.y / t.w == Approx(0).margin(1e-5));
+  CHECK(t.z / t.w > 0.0f);
+  CHECK(t.z / t.w < 1.0f);
+  const glm::vec4 above = vp * glm::vec4(0, 0, 1000, 1);
+  CHECK(above.y / above.w < 0.0f);  // Vulkan clip y points down: higher in the world is up in the image
+  const glm::vec4 left = vp * glm::vec4(0, 100, 900, 1);  // +y (body's left) seen from the front: image right
+  CHECK(left.x / left.w > 0.0f);
+  CHECK_FALSE(validate(Camera{.eye_mm = {0, 0, 0}, .target_mm = {0, 0, 0}}).ok());
+  CHECK_FALSE(validate(Camera{.eye_mm = {0, 0, 0}, .target_mm = {0, 0, 10}, .up = {0, 0, 1}}).ok());
+}
+
+TEST_CASE("the orbit camera round-trips a look-at camera and keeps its distance when orbiting", "[cpu]") {
+  const Camera c{.eye_mm = {600, -800, 1200}, .target_mm = {0, 0, 1000}};
+  OrbitCamera o = OrbitCamera::from(c);
+  const Camera back = o.camera();
+  CHECK(glm::length(back.eye_mm - c.eye_mm) < 1e-6);
+  o.orbit(37, 12);
+  CHECK(glm::length(o.camera().eye_mm - o.target_mm) == Approx(o.distance_mm));
+  o.orbit(0, 500);
+  CHECK(o.pitch_deg <= 89.0);
+  o.zoom(0.5);
+  CHECK(o.distance_mm == Approx(glm::length(c.eye_mm - c.target_mm) * 0.5));
+}
+
+TEST_CASE("the probe body is closed, outward-facing and its face touches y = 0", "[cpu]") {
+  for (ProbeType type : {ProbeType::Convex, ProbeType::Linear, ProbeType::Phased}) {
+    const SurfaceMesh m = make_probe_mesh(probe_preset(type));
+    INFO(to_string(type));
+    // Flat-shaded pieces share no vertices, so check orientation through the signed volume (positive when
+    // every piece's triangles are counter-clockwise seen from outside).
+    double volume = 0.0, max_y = -1e9;
+    for (size_t t = 0; t < m.triangle_count(); ++t) {
+      const glm::dvec3 a(m.positions_mm[m.indices[3 * t]]), b(m.positions_mm[m.indices[3 * t + 1]]),
+          c(m.positions_mm[m.indices[3 * t + 2]]);
+      volume += glm::dot(a, glm::cross(b, c)) / 6.0;
+    }
+    for (const glm::vec3& p : m.positions_mm) max_y = std::max(max_y, double(p.y));
+    CHECK(volume > 1000.0);
+    CHECK(max_y == Approx(0.0).margin(1e-4));
+    // Every flat normal points away from its piece: for each triangle, the normal agrees with the winding.
+    size_t agree = 0;
+    for (size_t t = 0; t < m.triangle_count(); ++t) {
+      const glm::vec3 a = m.positions_mm[m.indices[3 * t]], b = m.positions_mm[m.indices[3 * t + 1]],
+                      c = m.positions_mm[m.indices[3 * t + 2]];
+      agree += glm::dot(glm::cross(b - a, c - a), m.normals[m.indices[3 * t]]) > 0;
+    }
+    CHECK(agree == m.triangle_count());
+  }
+}
+
+TEST_CASE("vertex clustering reduces a fine sphere, stays on it and keeps normals outward", "[cpu]") {
+  // A UV sphere of radius 100 mm, ~20k triangles.
+  SurfaceMesh s;
+  const int nu = 128, nv = 80;
+  for (int j = 0; j <= nv; ++j) {
+    for (int i = 0; i < nu; ++i) {
+      const double th = M_PI * j / nv, ph = 2 * M_PI * i / nu;
+      const glm::vec3 n(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+      s.positions_mm.push_back(100.0f * n);
+      s.normals.push_back(n);
+    }
+  }
+  for (int j = 0; j < nv; ++j) {
+    for (int i = 0; i < nu; ++i) {
+      const uint32_t a = j * nu + i, b = j * nu + (i + 1) % nu, c = (j + 1) * nu + i, d = (j + 1) * nu + (i + 1) % nu;
+      s.indices.insert(s.indices.end(), {a, c, b, b, c, d});
+    }
+  }
+  const double cell = cell_for_triangle_budget(s, 3000);
+  REQUIRE(cell > 0.0);
+  const DecimatedMesh d = decimate_clustered(s, cell);
+  CHECK(d.mesh.triangle_count() < s.triangle_count() / 3);
+  CHECK(d.mesh.triangle_count() > 500);
+  REQUIRE(d.representative.size() == d.mesh.vertex_count());
+  for (size_t v = 0; v < d.mesh.vertex_count(); ++v) {
+    const glm::vec3 p = d.mesh.positions_mm[v];
+    CHECK(std::abs(glm::length(p) - 100.0f) < float(cell));                        // near the surface
+    CHECK(glm::dot(d.mesh.normals[v], glm::normalize(p)) > 0.5f);                  // outward
+    CHECK(glm::length(s.positions_mm[d.representative[v]] - p) < float(cell) * 1.8f);  // its input vertex is close
+  }
+  CHECK(decimate_clustered(s, 0.0).mesh.triangle_count() == s.triangle_count());
+  CHECK(cell_for_triangle_budget(s, s.triangle_count() + 1) == 0.0);
+}
+
+TEST_CASE("the imaging plane's model matrix puts each pixel centre where the fan geometry says", "[cpu]") {
+  ProbeFrame f;
+  f.position_mm = {10, 20, 30};
+  f.beam = {-1, 0, 0};
+  f.lateral = {0, 0, 1};
+  f.elevation = glm::cross(f.lateral, f.beam);
+  FanGeometry fan;
+  fan.mm_per_px = 0.4;
+  fan.u0_mm = -50;
+  fan.v0_mm = 2;
+  const uint32_t w = 300, h = 200;
+  const glm::mat4 m = internal::plane_model_matrix(f, fan, w, h);
+  for (auto [x, y] : {std::pair{0u, 0u}, std::pair{150u, 20u}, std::pair{299u, 199u}}) {
+    const glm::vec4 uv((x + 0.5f) / w, (y + 0.5f) / h, 0, 1);
+    const glm::dvec3 world = glm::dvec3(m * uv);
+    const glm::dvec3 expect = f.position_mm + f.lateral * (fan.u0_mm + x * fan.mm_per_px) + f.beam * (fan.v0_mm + y * fan.mm_per_px);
+    CHECK(glm::length(world - expect) < 1e-3);
+  }
+  const glm::vec4 fit = internal::panel_fit(512, 256, 200, 200);
+  CHECK(fit.x == Approx(1.0));
+  CHECK(fit.y == Approx(0.5));
+}

@@ -1,0 +1,159 @@
+// The posed -> rest mapping on the CPU: the inverse mapping round-trips in every reference pose and at
+// full breath, the seed's sphere and hull methods work in the rest pose, and bad input is refused.
+#include <catch2/catch_test_macros.hpp>
+#include <catch2/generators/catch_generators.hpp>
+
+#include "mapping_fixture.h"
+#include "rig/rig_map_internal.h"
+
+using namespace sonovox;
+
+namespace {
+
+struct RoundTrip {
+  size_t samples = 0, accepted = 0, within = 0;
+  double fraction() const { return samples ? double(within) / double(samples) : 0.0; }
+};
+
+RoundTrip round_trip(const RestMapper& mapper, const std::vector<glm::dvec3>& rest, double tol_mm) {
+  RoundTrip r;
+  for (const glm::dvec3& q_true : rest) {
+    const glm::dvec3 p = mapper.forward(q_true);
+    ++r.samples;
+    const auto q = mapper.map(p);
+    if (!q) continue;
+    ++r.accepted;
+    if (glm::length(mapper.forward(*q) - p) <= tol_mm) ++r.within;
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("mapping mode names round-trip and unknown names are refused", "[mapping]") {
+  for (MappingMode m : {MappingMode::Sphere, MappingMode::Hull, MappingMode::Inverse}) {
+    auto parsed = parse_mapping_mode(mapping_mode_name(m));
+    REQUIRE(parsed);
+    CHECK(*parsed == m);
+  }
+  auto bad = parse_mapping_mode("nearest");
+  REQUIRE_FALSE(bad);
+  CHECK(bad.error().message.find("nearest") != std::string::npos);
+}
+
+TEST_CASE("inverse mapping is the identity in the rest pose", "[mapping]") {
+  auto& fx = test::phantom_rig();
+  REQUIRE(fx.posed->set_pose(Pose{}, {.phase = 0.0, .model = BreathModel::None}));
+  auto mapper = fx.posed->mapper(MappingMode::Inverse);
+  REQUIRE(mapper);
+  const auto rest = test::body_rest_samples(fx.posed->field(), 2000, 7);
+  size_t same = 0;
+  for (const auto& q : rest) {
+    const auto m = mapper->map(q);
+    if (m && glm::length(*m - q) < 1e-3) ++same;  // float weights: sums are 1 to ~1e-7
+  }
+  CHECK(double(same) / double(rest.size()) >= 0.999);
+  // A point well outside the body maps to nothing (reads as air).
+  CHECK_FALSE(mapper->map({0.0, 0.0, -500.0}).has_value());
+  CHECK_FALSE(mapper->map({600.0, 0.0, 1000.0}).has_value());
+}
+
+TEST_CASE("inverse mapping round-trips within 0.25 voxel for >= 99.5 % of body samples", "[mapping]") {
+  const char* pose_name = GENERATE("arms_raised_90", "arm_forward", "knee_bent_60", "sitting", "torso_twist_30",
+                                   "rest+breath");
+  auto& fx = test::phantom_rig();
+  const bool breath = std::string(pose_name) == "rest+breath";
+  auto pose = load_pose_spec(breath ? "rest" : pose_name);
+  REQUIRE(pose);
+  REQUIRE(fx.posed->set_pose(*pose, {.phase = breath ? 0.5 : 0.0,
+                                     .model = breath ? BreathModel::OrganMotion : BreathModel::None}));
+  auto mapper = fx.posed->mapper(MappingMode::Inverse);
+  REQUIRE(mapper);
+  const auto rest = test::body_rest_samples(fx.posed->field(), 6000, 11);
+  const RoundTrip r = round_trip(*mapper, rest, 0.25 * test::kMapTestVoxelMm);
+  INFO(pose_name << ": " << r.within << " of " << r.samples << " within 0.25 voxel, " << r.accepted << " accepted");
+  CHECK(r.fraction() >= 0.995);
+}
+
+TEST_CASE("a posed limb maps back to the limb's rest tissue", "[mapping]") {
+  auto& fx = test::phantom_rig();
+  auto pose = load_pose_spec("arms_raised_90");
+  REQUIRE(pose);
+  REQUIRE(fx.posed->set_pose(*pose, {.model = BreathModel::None}));
+  auto mapper = fx.posed->mapper(MappingMode::Inverse);
+  REQUIRE(mapper);
+  // Rest points of the left upper arm's voxels: after posing they sit elsewhere, and map back to where
+  // they came from (the deformation is rigid away from joints).
+  const Skeleton& s = fx.posed->rig().skeleton;
+  const int arm = s.find("upper_arm.L");
+  REQUIRE(arm >= 0);
+  size_t tested = 0, back = 0;
+  for (const auto& q : test::body_rest_samples(fx.posed->field(), 20000, 3)) {
+    if (fx.posed->field().owner_at_world(q) != arm) continue;
+    const auto w = fx.posed->field().weights_at(q);
+    if (w.count != 1) continue;  // away from the blend zones
+    const glm::dvec3 p = mapper->forward(q);
+    REQUIRE(glm::length(p - q) > 5.0);  // the arm really moved
+    ++tested;
+    const auto m = mapper->map(p);
+    if (m && glm::length(*m - q) < 0.05 * test::kMapTestVoxelMm) ++back;
+  }
+  REQUIRE(tested > 50);
+  CHECK(double(back) / double(tested) >= 0.99);
+}
+
+TEST_CASE("the seed's sphere and hull methods map rest-pose samples onto their own tissue", "[mapping]") {
+  const MappingMode mode = GENERATE(MappingMode::Sphere, MappingMode::Hull);
+  auto& fx = test::phantom_rig();
+  REQUIRE(fx.posed->set_pose(Pose{}, {.model = BreathModel::None}));
+  auto mapper = fx.posed->mapper(mode);
+  REQUIRE(mapper);
+  if (mode == MappingMode::Sphere) CHECK(mapper->spheres().size() >= fx.posed->rig().skeleton.joints.size());
+  if (mode == MappingMode::Hull) CHECK(mapper->hulls().size() >= 10);
+  size_t same = 0, total = 0;
+  for (const auto& q : test::body_rest_samples(fx.posed->field(), 3000, 5)) {
+    ++total;
+    const auto m = mapper->map(q);
+    if (m && fx.body.label_at_world(*m) == fx.body.label_at_world(q)) ++same;
+  }
+  INFO(mapping_mode_name(mode) << ": " << same << " of " << total);
+  CHECK(double(same) / double(total) >= 0.9);  // rest pose: every bone's inverse is the identity
+}
+
+TEST_CASE("convex hulls contain their points and refuse degenerate input", "[mapping]") {
+  std::vector<glm::dvec3> cube;
+  for (int i = 0; i < 8; ++i) cube.push_back({(i & 1) * 10.0, (i >> 1 & 1) * 10.0, (i >> 2 & 1) * 10.0});
+  cube.push_back({5, 5, 5});
+  auto hull = rig_map_internal::convex_hull(cube, 3);
+  REQUIRE(hull);
+  CHECK(hull->joint == 3);
+  CHECK(hull->planes.size() >= 6);
+  auto inside = [&](glm::dvec3 p) {
+    for (const auto& pl : hull->planes)
+      if (glm::dot(glm::dvec3(pl), p) > pl.w + 1e-9) return false;
+    return true;
+  };
+  CHECK(inside({5, 5, 5}));
+  CHECK(inside({0.5, 9.5, 0.5}));
+  CHECK_FALSE(inside({10.5, 5, 5}));
+  CHECK_FALSE(inside({5, -0.5, 5}));
+  auto flat = rig_map_internal::convex_hull({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 2, 0}}, 1);
+  REQUIRE_FALSE(flat);
+  CHECK(flat.error().message.find("joint 1") != std::string::npos);
+  CHECK_FALSE(rig_map_internal::convex_hull({{0, 0, 0}, {1, 0, 0}}, 2));
+}
+
+TEST_CASE("a mapper refuses a deformation of another rig and bad options", "[mapping]") {
+  auto& fx = test::phantom_rig();
+  Deformation wrong = fx.posed->deformation();
+  wrong.skinning.pop_back();
+  auto m = RestMapper::create(fx.posed->field(), wrong, MappingMode::Inverse);
+  REQUIRE_FALSE(m);
+  CHECK(m.error().message.find("skinning matrices") != std::string::npos);
+  auto bad = RestMapper::create(fx.posed->field(), fx.posed->deformation(), MappingMode::Inverse, nullptr,
+                                {.iterations = 0});
+  REQUIRE_FALSE(bad);
+  auto hull = RestMapper::create(fx.posed->field(), fx.posed->deformation(), MappingMode::Hull, nullptr);
+  REQUIRE_FALSE(hull);
+  CHECK(hull.error().message.find("skin mesh") != std::string::npos);
+}
