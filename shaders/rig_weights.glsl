@@ -10,7 +10,7 @@
 //     rest estimate q, then blend the joint table's skinning (rest -> posed) or inverse_skinning matrices.
 //   - joints/weights: up to 4 influences, largest first; weights >= 0 sum to 1; unused entries have
 //     joint 0 and weight 0. Continuous (C1 along the bone) across an owner boundary at a joint.
-//   Results agree with the C++ to float rounding (tests/rig/gpu_skin_weights.cpp).
+//   Results agree with the C++ to float rounding (tests/rig/gpu_skin.cpp).
 //
 // Binding: the joint table is an array `svx_rig_joints` of RigJointGpu (sonovox_shared.h), filled by
 // rig_joint_table() in sonovox/rig/weights.h (one entry per skeleton joint). Either

@@ -19,7 +19,7 @@ add_subdirectory(cli)
 sonovox_add_subsystem_dirs()
 # Hosts' tests (C ABI, Python package) when their folders exist.
 if(SONOVOX_WITH_SUBSYSTEMS)
-  foreach(sub capi python)
+  foreach(sub capi python robust)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
       add_subdirectory(${sub})
     endif()

@@ -1,6 +1,7 @@
 // Batch dataset throughput: the per-frame work of `sonovox batch` (scan 256 lines into a 512x512 image with
-// labels, write the image and label PNGs atomically) timed over R runs of K frames; JSON on stdout with the
-// median frames/s, and the scan alone for comparison. Placements cycle through five views on the skin.
+// labels, write the image and label PNGs atomically on a second thread while the next frame scans) timed
+// over R runs of K frames; JSON on stdout with the median frames/s, and for comparison the same with the
+// writes in line (serial) and the scans alone. Placements cycle through five views on the skin.
 //   bench_batch [--frames K] [--runs R] [--lines N] [--image W,H] [--out DIR]
 #include <algorithm>
 #include <chrono>
@@ -8,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <future>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -78,7 +80,7 @@ int main(int argc, char** argv) {
     const ProbePlacement& at = frame_at(i, p);
     if (auto f = scanner->scan(p, at, {.read_envelope = false}); !f) { std::cerr << f.error().message << "\n"; return 1; }
   }
-  std::vector<double> batch_fps, scan_fps, gpu_ms;
+  std::vector<double> batch_fps, serial_fps, scan_fps, gpu_ms;
   for (int r = 0; r < runs; ++r) {
     auto t0 = Clock::now();
     for (int i = 0; i < frames; ++i) {
@@ -93,6 +95,22 @@ int main(int argc, char** argv) {
         return 1;
       }
     }
+    serial_fps.push_back(frames / std::chrono::duration<double>(Clock::now() - t0).count());
+    // As `sonovox batch` does it: frame i's files are written on a second thread while frame i+1 scans.
+    t0 = Clock::now();
+    std::future<Status> pending;
+    for (int i = 0; i < frames; ++i) {
+      ProbeDesc p;
+      const ProbePlacement& at = frame_at(i, p);
+      auto f = scanner->scan(p, at, {.read_envelope = false});
+      if (!f) { std::cerr << f.error().message << "\n"; return 1; }
+      if (pending.valid() && !pending.get()) return 1;
+      const std::string stem = out + "/p" + std::to_string(i);
+      pending = std::async(std::launch::async, [fr = std::move(*f), stem]() {
+        return write_frame(fr, {.image = stem + ".png", .labels = stem + "_labels.png"});
+      });
+    }
+    if (pending.valid() && !pending.get()) return 1;
     batch_fps.push_back(frames / std::chrono::duration<double>(Clock::now() - t0).count());
     t0 = Clock::now();
     for (int i = 0; i < frames; ++i) {
@@ -105,7 +123,8 @@ int main(int argc, char** argv) {
   std::filesystem::remove_all(out);
   nlohmann::json j = {{"device", ctx->info().name}, {"frames_per_run", frames}, {"runs", runs}, {"lines", lines},
                       {"image", {width, height}}, {"batch_frames_per_s_median", median(batch_fps)},
-                      {"batch_frames_per_s", batch_fps}, {"scan_only_frames_per_s_median", median(scan_fps)},
+                      {"batch_frames_per_s", batch_fps},
+                      {"serial_write_frames_per_s_median", median(serial_fps)}, {"scan_only_frames_per_s_median", median(scan_fps)},
                       {"gpu_ms_per_frame_median", median(gpu_ms)}, {"frames_per_hour", 3600 * median(batch_fps)}};
   std::cout << j.dump(2) << "\n";
   return 0;

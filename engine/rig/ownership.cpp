@@ -1,4 +1,5 @@
-// The rest-pose ownership field: bone voxels seed the bone segment nearest to them, then ownership
+// The rest-pose ownership field: bone voxels seed the bone segment nearest to them (axial segments reach
+// further, see Segment::seed_reach), then ownership
 // spreads through the body (geodesic, 26 neighbours) without ever stepping out of a skin voxel into the
 // inside, so an arm whose skin touches the trunk's skin is not glued to it. Body voxels that no seed
 // reaches take the nearest segment. The field lives on a dense box over the body's active bounding box
@@ -38,7 +39,22 @@ std::vector<Segment> bone_segments(const Skeleton& skeleton) {
     const glm::dvec3 d = head(j) - head(p);
     segs.push_back({head(j), head(j) + 0.5 * d, j});
   }
+  const double mid_y = head(0).y;
+  for (Segment& s : segs) {
+    if (std::abs(s.a.y - mid_y) < kAxialMidlineMm && std::abs(s.b.y - mid_y) < kAxialMidlineMm)
+      s.seed_reach = kAxialSeedReach;
+  }
   return segs;
+}
+
+int seed_segment(const std::vector<Segment>& segments, const glm::dvec3& p) {
+  int best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < segments.size(); ++i) {
+    const double d = segment_distance(segments[i], p) / segments[i].seed_reach;
+    if (d < best_d) best_d = d, best = int(i);
+  }
+  return best;
 }
 
 double segment_distance(const Segment& s, const glm::dvec3& p) {
@@ -205,7 +221,7 @@ Result<OwnershipField> OwnershipField::build(const LabelVolume& body, const Skel
           grid.cls[idx] = any_skin ? kSkin : any_bone ? kBone : kBody;
           if (grid.cls[idx] == kBone) {
             const glm::dvec3 p = origin + vox * glm::dvec3(cx, cy, cz);
-            owner[idx] = uint8_t(segs[size_t(nearest_segment(segs, p))].joint + 1);
+            owner[idx] = uint8_t(segs[size_t(seed_segment(segs, p))].joint + 1);
           }
         }
   });

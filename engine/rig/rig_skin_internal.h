@@ -34,7 +34,15 @@ inline bool is_bone_label(uint8_t l) { return l == kBoneCortical || l == kBoneMa
 struct Segment {
   glm::dvec3 a{0.0}, b{0.0};
   int joint = 0;
+  // Seeding reach: distances to axial segments (both ends near the body's midline: pelvis, spine, chest,
+  // neck, head) count 1/kAxialSeedReach as much, so the ribs, pelvis and scapulae stay with the trunk even
+  // where a hanging arm's bone is nearer to them than the spine (the arm would otherwise carry them off).
+  double seed_reach = 1.0;
 };
+inline constexpr double kAxialSeedReach = 3.0;
+inline constexpr double kAxialMidlineMm = 60.0;  // |y - root y| below this at both ends: axial
+// Index of the segment that seeds bone voxel p: nearest by distance / seed_reach.
+int seed_segment(const std::vector<Segment>& segments, const glm::dvec3& p);
 std::vector<Segment> bone_segments(const Skeleton& skeleton);
 // Index into `segments` of the one nearest to p (ties: the first).
 int nearest_segment(const std::vector<Segment>& segments, const glm::dvec3& p);

@@ -1,5 +1,7 @@
 #include "volume/label_grid.h"
 
+#include "core/host_memory.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -13,6 +15,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 namespace sonovox {
 
@@ -116,6 +119,21 @@ Result<LabelVolume> LabelVolume::from_slices(const SliceStackGeometry& g, const 
   }
   volume_internal::ensure_openvdb();
   const int slabs = (g.slices + kLeafDim - 1) / kLeafDim;
+  {
+    // Each worker thread holds a slab of 8 slices; refuse a stack whose slabs alone exceed the host's
+    // memory before allocating anything (a forged PNG header, an absurd size).
+    const int threads = std::max(1, std::min(tbb::this_task_arena::max_concurrency(), slabs));
+    const double need = double(g.width) * double(g.height) * kLeafDim * threads;
+    const uint64_t avail = core_internal::host_memory_available();
+    if (need > double(avail)) {
+      char need_s[32], avail_s[32];
+      core_internal::format_gib(need_s, uint64_t(std::min(need, 1.8e19)));
+      core_internal::format_gib(avail_s, avail);
+      return fail(ErrorCode::OutOfMemory, "slice stack of ", g.width, " x ", g.height, " x ", g.slices,
+                  " voxels needs ", need_s, " of working memory (", kLeafDim, " slices per thread x ", threads,
+                  " threads), more than the ", avail_s, " of memory available");
+    }
+  }
   std::vector<SlabNodes> nodes(slabs);
   std::mutex err_mutex;
   int err_k = INT32_MAX;

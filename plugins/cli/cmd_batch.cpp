@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <map>
 #include <optional>
@@ -578,7 +579,27 @@ int cmd_batch(int argc, char** argv) {
     return write_bytes_atomically((out / index_name).string(), text.data(), text.size());
   };
 
+  // Frame k's PNGs and record are written on a second thread while frame k+1 is scanned (at most one write
+  // in flight); the index lists a frame only once its record is on disk.
+  struct PendingWrite {
+    std::future<Status> done;
+    json entry;
+    uint64_t k = 0;
+  };
+  std::optional<PendingWrite> pending;
   Progress progress(mine.size());
+  auto settle = [&]() -> Status {
+    if (!pending) return ok_status();
+    Status st = pending->done.get();
+    PendingWrite w = std::move(*pending);
+    pending.reset();
+    if (!st) return st;
+    ++rendered;
+    index_frames.push_back(w.entry);
+    progress.update(w.k + 1, rendered);
+    if (rendered % 50 == 0) return write_index(false);
+    return ok_status();
+  };
   for (size_t k = 0; k < mine.size(); ++k) {
     const FrameSpec& f = *mine[k];
     const json spec = spec_json(f);
@@ -597,6 +618,7 @@ int cmd_batch(int argc, char** argv) {
         return report("batch", fail(ErrorCode::InvalidArgument, record_path, ": --resume with another plan (the finished "
                                     "frame's spec differs from the plan's); use a new --out"));
       }
+      if (Status st = settle(); !st) return report("batch", st.error());
       ++skipped;
       index_frames.push_back(entry);
       progress.update(k + 1, rendered);
@@ -611,9 +633,6 @@ int cmd_batch(int argc, char** argv) {
     }
     auto frame = scanner->scan(f.probe, at, {.read_envelope = false});
     if (!frame) return report("batch", fail(frame.error().code, "frame ", f.id, ": ", frame.error().message));
-    if (Status st = write_frame(*frame, {.image = stem + ".png", .labels = stem + "_labels.png"}); !st) {
-      return report("batch", st.error());
-    }
     json gpu_ms = json::object();
     for (const StageTime& s : frame->stages) gpu_ms[s.stage] = s.gpu_ms;
     json fan = {{"mm_per_px", frame->fan.mm_per_px}};
@@ -632,16 +651,19 @@ int cmd_batch(int argc, char** argv) {
                          {"lateral", v3(frame->frame.lateral)}, {"elevation", v3(frame->frame.elevation)}}},
         {"mapping", scanner->mapping().name()}, {"fan", fan}, {"gpu_ms", gpu_ms},
         {"files", {{"image", f.id + ".png"}, {"labels", f.id + "_labels.png"}}}};
-    const std::string text = record.dump(1) + "\n";
-    // The record goes last: a frame with a record is finished.
-    if (Status st = write_bytes_atomically(record_path, text.data(), text.size()); !st) return report("batch", st.error());
-    ++rendered;
-    index_frames.push_back(entry);
-    progress.update(k + 1, rendered);
-    if (rendered % 50 == 0) {
-      if (Status st = write_index(false); !st) return report("batch", st.error());
-    }
+    std::string text = record.dump(1) + "\n";
+    if (Status st = settle(); !st) return report("batch", st.error());
+    pending = PendingWrite{std::async(std::launch::async,
+                                      [fr = std::move(*frame), stem, record_path, text = std::move(text)]() -> Status {
+                                        if (Status st = write_frame(fr, {.image = stem + ".png", .labels = stem + "_labels.png"}); !st) {
+                                          return st;
+                                        }
+                                        // The record goes last: a frame with a record is finished.
+                                        return write_bytes_atomically(record_path, text.data(), text.size());
+                                      }),
+                           entry, k};
   }
+  if (Status st = settle(); !st) return report("batch", st.error());
   if (Status st = write_index(true); !st) return report("batch", st.error());
   return 0;
 }

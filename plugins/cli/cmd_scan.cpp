@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -18,12 +19,16 @@
 #include "sonovox/ultrasound/frame_io.h"
 #include "sonovox/ultrasound/scanner.h"
 #include "sonovox/volume/body.h"
+#ifdef SONOVOX_HAVE_RIG
+#include "rig_options.h"
+#endif
 
 namespace sonovox::cli {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: sonovox scan BODY --probe convex|linear|phased --at X,Y,Z --beam X,Y,Z --lateral X,Y,Z "
+    "usage: sonovox scan BODY [--rig RIG --pose POSE --breath PHASE --breath-model organ|bone|none "
+    "--mapping sphere|hull|inverse] --probe convex|linear|phased --at X,Y,Z --beam X,Y,Z --lateral X,Y,Z "
     "[--snap-to-skin] [--depth-mm D --frequency-mhz F --gain-db G --tgc v1,...,v8 --dynamic-range-db R "
     "--focal-depth-mm Z --lines N --samples M --seed S --image W,H] --out us.png [--labels labels.png] "
     "[--envelope env.f32] [--json]";
@@ -73,7 +78,7 @@ nlohmann::json frame_json(const ProbeDesc& p, const UltrasoundFrame& f, const st
 
 int cmd_scan(int argc, char** argv) {
   auto args = parse_args(argc, argv, 2, {"--snap-to-skin", "--json"},
-                         {"--rig", "--pose", "--breath", "--mapping", "--probe", "--at", "--beam", "--lateral",
+                         {"--rig", "--pose", "--breath", "--breath-model", "--mapping", "--probe", "--at", "--beam", "--lateral",
                           "--depth-mm", "--frequency-mhz", "--gain-db", "--tgc", "--dynamic-range-db",
                           "--focal-depth-mm", "--lines", "--samples", "--seed", "--image", "--out", "--labels",
                           "--mask", "--envelope"});
@@ -82,15 +87,16 @@ int cmd_scan(int argc, char** argv) {
   if (a.positional.size() != 1 || !a.value("--out") || !a.value("--at") || !a.value("--beam") || !a.value("--lateral")) {
     return report("scan", fail(ErrorCode::InvalidArgument, kUsage));
   }
-  for (const char* rig_option : {"--rig", "--pose", "--breath"}) {
+#ifdef SONOVOX_HAVE_RIG
+  auto rig_request = parse_rig_options(a, a.positional[0]);
+  if (!rig_request) return report("scan", rig_request.error());
+#else
+  for (const char* rig_option : {"--rig", "--pose", "--breath", "--mapping"}) {
     if (a.value(rig_option)) {
-      return report("scan", fail(ErrorCode::Unsupported, rig_option,
-                                 ": posed bodies need the rig (not built yet); scanning the rest pose needs no rig"));
+      return report("scan", fail(ErrorCode::Unsupported, rig_option, ": this build has no rig subsystem"));
     }
   }
-  if (const std::string* m = a.value("--mapping"); m && *m != "identity") {
-    return report("scan", fail(ErrorCode::Unsupported, "--mapping '", *m, "': only 'identity' exists until the rig lands"));
-  }
+#endif
   auto type = parse_probe_type(a.value("--probe") ? *a.value("--probe") : "convex");
   if (!type) return report("scan", type.error());
   ProbeDesc probe = probe_preset(*type);
@@ -107,15 +113,35 @@ int cmd_scan(int argc, char** argv) {
   auto body = load_body(a.positional[0], terminal_progress("loading"));
   end_progress();
   if (!body) return report("scan", body.error());
+  auto ctx = gpu::Context::create();
+  if (!ctx) return report("scan", ctx.error());
+  auto scanner = Scanner::create(*ctx, *body);
+  if (!scanner) return report("scan", scanner.error());
+#ifdef SONOVOX_HAVE_RIG
+  // A posed, breathing body: every sample point goes back to the rest pose on the GPU (RigPointMapping).
+  std::optional<PosedBody> posed;
+  if (rig_request->active()) {
+    auto pb = make_posed_body(*body, *rig_request);
+    if (!pb) return report("scan", pb.error());
+    posed.emplace(std::move(*pb));
+    auto mapper = posed->mapper(rig_request->mapping);
+    if (!mapper) return report("scan", mapper.error());
+    if (a.has("--snap-to-skin")) {
+      auto snapped = snap_to_posed_skin(*mapper, *body, at);
+      if (!snapped) return report("scan", snapped.error());
+      at = *snapped;
+    }
+    auto mapping = RigPointMapping::create(*ctx, posed->field());
+    if (!mapping) return report("scan", mapping.error());
+    if (Status st = (*mapping)->set(*mapper); !st) return report("scan", st.error());
+    scanner->set_mapping(std::shared_ptr<PointMapping>(std::move(*mapping)));
+  } else
+#endif
   if (a.has("--snap-to-skin")) {
     auto snapped = snap_to_skin(*body, at);
     if (!snapped) return report("scan", snapped.error());
     at = *snapped;
   }
-  auto ctx = gpu::Context::create();
-  if (!ctx) return report("scan", ctx.error());
-  auto scanner = Scanner::create(*ctx, *body);
-  if (!scanner) return report("scan", scanner.error());
   auto frame = scanner->scan(probe, at, {.read_envelope = a.value("--envelope") != nullptr});
   if (!frame) return report("scan", frame.error());
   FrameOutputPaths paths{.image = *a.value("--out")};

@@ -1,23 +1,34 @@
-// sonovox slice BODY --origin X,Y,Z --normal X,Y,Z --up X,Y,Z --size W,H --pixel-mm S --out labels.png
+// sonovox slice BODY [--rig RIG --pose POSE --breath PHASE --mapping sphere|hull|inverse]
+//               --origin X,Y,Z --normal X,Y,Z --up X,Y,Z --size W,H --pixel-mm S --out labels.png
 //               [--color color.png]
 // Writes the raw label image (8-bit gray = tissue label at each pixel centre, nearest) and optionally a
-// coloured "MRI" view. Plane coordinates in mm; --origin is the image centre, --up the image's top.
+// coloured "MRI" view. Plane coordinates in (posed-space) mm; --origin is the image centre, --up the image's
+// top. With a rig, every pixel centre is mapped back to the rest pose (rig_options.h) before sampling.
 #include <iostream>
+#include <optional>
 
 #include "cli_util.h"
 #include "commands.h"
 #include "sonovox/volume/body.h"
 #include "sonovox/volume/png_stack.h"
 #include "sonovox/volume/slice.h"
+#ifdef SONOVOX_HAVE_RIG
+#include "rig_options.h"
+#endif
 
 namespace sonovox::cli {
 
 int cmd_slice(int argc, char** argv) {
-  auto args = parse_args(argc, argv, 2, {}, {"--origin", "--normal", "--up", "--size", "--pixel-mm", "--out", "--color"});
+  std::vector<std::string> options = {"--origin", "--normal", "--up", "--size", "--pixel-mm", "--out", "--color"};
+#ifdef SONOVOX_HAVE_RIG
+  options.insert(options.end(), kRigOptions.begin(), kRigOptions.end());
+#endif
+  auto args = parse_args(argc, argv, 2, {}, options);
   if (!args) return report("slice", args.error());
   if (args->positional.size() != 1 || !args->value("--out")) {
     return report("slice", fail(ErrorCode::InvalidArgument,
-                                "usage: sonovox slice BODY --origin X,Y,Z --normal X,Y,Z --up X,Y,Z --size W,H "
+                                "usage: sonovox slice BODY [--rig RIG --pose POSE --breath PHASE "
+                                "--mapping sphere|hull|inverse] --origin X,Y,Z --normal X,Y,Z --up X,Y,Z --size W,H "
                                 "--pixel-mm S --out labels.png [--color color.png]"));
   }
   SliceDesc d;
@@ -41,10 +52,29 @@ int cmd_slice(int argc, char** argv) {
     d.pixel_mm = *v;
   }
   if (Status st = validate(d); !st) return report("slice", st.error());
+#ifdef SONOVOX_HAVE_RIG
+  auto rig_request = parse_rig_options(*args, args->positional[0]);
+  if (!rig_request) return report("slice", rig_request.error());
+#endif
   auto body = load_body(args->positional[0], terminal_progress("loading"));
   end_progress();
   if (!body) return report("slice", body.error());
-  auto img = sample_slice(*body, d);
+  PointMapFn map;
+#ifdef SONOVOX_HAVE_RIG
+  std::optional<PosedBody> posed;
+  std::optional<RestMapper> mapper;
+  if (rig_request->active()) {
+    auto pb = make_posed_body(*body, *rig_request);
+    if (!pb) return report("slice", pb.error());
+    posed.emplace(std::move(*pb));
+    auto m = posed->mapper(rig_request->mapping);
+    if (!m) return report("slice", m.error());
+    mapper.emplace(std::move(*m));
+    // Outside the body: a point far outside every grid reads as air.
+    map = [&mapper](const glm::dvec3& p) { return mapper->map(p).value_or(glm::dvec3(-1.0e7)); };
+  }
+#endif
+  auto img = sample_slice(*body, d, map);
   if (!img) return report("slice", img.error());
   if (Status st = write_png_gray(*args->value("--out"), img->width, img->height, img->labels.data()); !st) {
     return report("slice", st.error());

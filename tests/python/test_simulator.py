@@ -129,9 +129,18 @@ def test_rig_pose_breath():
             assert e.status == "SVX_ERROR_UNSUPPORTED", e
             pytest.skip(f"posed scans not wired: {e.message}")
         assert (inhaled_labels != rest_labels).mean() > 0.005, "full inhalation moves the organs"
+        inhaled_slice = s.slice(origin_mm=(0, -70, 1100), normal=(0, 1, 0), up=(0, 0, 1), size=(150, 150), pixel_mm=2)
         s.set_breath(0.0)
         _, back, _ = s.scan(envelope=False)
         assert np.array_equal(back, rest_labels)
+        rest_slice = s.slice(origin_mm=(0, -70, 1100), normal=(0, 1, 0), up=(0, 0, 1), size=(150, 150), pixel_mm=2)
+        assert ((inhaled_slice == LIVER) != (rest_slice == LIVER)).sum() > 50, "the posed slice follows the breath"
+        s.set_pose("arms_raised_90")  # a shipped pose by name; the liver view is on the trunk, still liver
+        _, posed_labels, _ = s.scan(envelope=False)
+        assert (posed_labels == LIVER).sum() > 2000
+        with pytest.raises(sonovox.SonovoxError) as e:
+            s.set_pose({"joints": {"no_such_joint": {"euler_deg": [10, 0, 0]}}})
+        assert "no_such_joint" in e.value.message
 
 
 def test_sonovox_library_environment_variable(tmp_path):

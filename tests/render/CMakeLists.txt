@@ -1,6 +1,6 @@
 # Render tests: CPU tests of the display meshes and plane geometry (test_render_cpu) and Vulkan tests of
 # the 3D view (test_render: golden images on lavapipe, validation on, zero messages allowed).
-# The simulator's window test (Xvfb) is added by plugins/sim when it is built.
+# The simulator's window test (Xvfb, test_sim_window.cpp) is part of test_render when sonovox-sim is built.
 if(NOT TARGET sonovox_render)
   return()
 endif()
@@ -12,6 +12,10 @@ target_link_libraries(test_render_cpu PRIVATE sonovox_render sonovox_test_common
 catch_discover_tests(test_render_cpu DISCOVERY_MODE PRE_TEST TEST_PREFIX "render: " PROPERTIES LABELS "render")
 
 add_executable(test_render test_render_golden.cpp)
+if(TARGET sonovox-sim)
+  target_sources(test_render PRIVATE test_sim_window.cpp)
+  add_dependencies(test_render sonovox sonovox-sim)
+endif()
 target_include_directories(test_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${SONOVOX_RENDER_ROOT}/tests/gpu
                                                ${SONOVOX_RENDER_ROOT}/engine)
 target_link_libraries(test_render PRIVATE sonovox_render sonovox_test_common PNG::PNG)

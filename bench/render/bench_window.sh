@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Frame time of the simulator window at 1280x720 (3D view + a 256-line ultrasound frame each frame):
+#   bench/render/bench_window.sh [BUILD_DIR] [BODY] [FRAMES] [MSAA]
+# Runs `sonovox sim --bench` under Xvfb (FIFO present on Xvfb does not throttle to a display's refresh).
+set -euo pipefail
+build=${1:-build}
+body=${2:-../shared/austinman/2mm}
+frames=${3:-40}
+msaa=${4:-4}
+exec xvfb-run -a -s "-screen 0 1280x720x24" "$build/plugins/cli/sonovox" sim "$body" --no-tissues \
+  --size 1280,720 --msaa "$msaa" --frames "$frames" --bench

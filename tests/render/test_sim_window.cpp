@@ -1,0 +1,57 @@
+// The simulator window under Xvfb, driven by a replay file: screenshots before and after a scripted probe
+// slide + fan show the B-mode panel with a fan image in it, and the image changes when the probe moves.
+#include <cstdlib>
+#include <fstream>
+
+#include <catch2/catch_test_macros.hpp>
+
+#include "render_test_util.h"
+#include "run_command.h"
+#include "test_support.h"
+
+using namespace sonovox;
+using namespace sonovox::test;
+
+TEST_CASE("sonovox sim under Xvfb: the B-mode fan is shown and changes when the probe moves", "[vulkan][window]") {
+  if (run_command("command -v xvfb-run >/dev/null 2>&1").exit_code != 0) {
+    if (in_ci()) FAIL("CI=true but xvfb-run is missing (scripts/setup installs xvfb)");
+    SKIP("xvfb-run not installed (apt-get install xvfb): skipping the window test");
+  }
+  ScratchDir dir("render_sim_window");
+  const std::string replay = dir.file("replay.txt");
+  {
+    std::ofstream f(replay);
+    f << "# slide along the lateral axis, then fan out of plane\n"
+         "2 screenshot " << dir.file("before.png") << "\n"
+         "3 key_down D\n15 key_up D\n15 key_down T\n21 key_up T\n"
+         "23 screenshot " << dir.file("after.png") << "\n24 quit\n";
+  }
+  const std::string cmd = "SONOVOX_VALIDATION=1 xvfb-run -a -s '-screen 0 1024x768x24' " + cli() +
+                          " sim phantom --no-tissues --size 640,400 --msaa 1 --replay " + replay + " 2>&1";
+  const CommandResult r = run_command(cmd);
+  INFO(cmd << "\n" << r.out);
+  REQUIRE(r.exit_code == 0);  // exit 8 would mean validation messages
+  render::RgbImage before, after;
+  REQUIRE(read_png_rgb(dir.file("before.png"), before));
+  REQUIRE(read_png_rgb(dir.file("after.png"), after));
+  REQUIRE(before.width == 640);
+  REQUIRE(before.height == 400);
+  // The B-mode panel: the right min(W/3, H/2) pixels, top half (sim_app.cpp's layout).
+  const uint32_t pw = std::min(640u / 3, 400u / 2), x0 = 640 - pw;
+  size_t lit_before = 0, lit_after = 0, changed = 0, total = 0;
+  for (uint32_t y = 0; y < 200; ++y) {
+    for (uint32_t x = x0; x < 640; ++x) {
+      const size_t i = 3 * (size_t(y) * 640 + x);
+      lit_before += before.rgb[i] > 20;
+      lit_after += after.rgb[i] > 20;
+      changed += std::abs(int(before.rgb[i]) - int(after.rgb[i])) > 24;
+      ++total;
+      // Gray B-mode image: the three channels agree.
+      CHECK(std::abs(int(before.rgb[i]) - int(before.rgb[i + 1])) <= 1);
+    }
+  }
+  INFO("panel " << total << " px: lit before " << lit_before << ", after " << lit_after << ", changed " << changed);
+  CHECK(lit_before > total / 5);  // the fan fills a good part of its panel
+  CHECK(lit_after > total / 5);
+  CHECK(changed > total / 20);    // and the image changed with the probe
+}

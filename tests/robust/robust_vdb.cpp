@@ -1,0 +1,97 @@
+// Bad-input catalogue, .vdb bodies: empty, wrong grid type, foreign metadata, truncated — each refused with
+// the exact kind of error naming the file, the CLI exiting with the matching code and writing nothing.
+// (The only OpenVDB-including source of the catalogue: it writes the foreign grids.)
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+
+#include "robust_util.h"
+#include "sonovox/volume/phantom.h"
+#include "sonovox/volume/vdb_io.h"
+#include "volume/label_grid.h"
+
+using namespace sonovox;
+using namespace sonovox::robust;
+
+namespace {
+
+void require_info_fails(const std::string& body, int code, std::initializer_list<std::string> fragments) {
+  test::ScratchDir out("robust_vdb_out");
+  require_cli_error(sonovox_cli("convert " + body + " " + out.file("copy.vdb")), code, fragments, out);
+}
+
+}  // namespace
+
+TEST_CASE("0-byte .vdb: InvalidArgument 'empty file (0 bytes)' naming it; convert exits 2, writes nothing",
+          "[robust][vdb]") {
+  test::ScratchDir dir("robust_vdb_empty");
+  { std::ofstream(dir.file("zero.vdb")); }
+  require_error(read_vdb(dir.file("zero.vdb")), ErrorCode::InvalidArgument, {"zero.vdb", "0 bytes"});
+  require_info_fails(dir.file("zero.vdb"), kInvalid, {"zero.vdb", "0 bytes"});
+}
+
+TEST_CASE(".vdb of the wrong grid type: a float 'labels' grid is refused with both types named", "[robust][vdb]") {
+  test::ScratchDir dir("robust_vdb_float");
+  volume_internal::ensure_openvdb();
+  auto grid = openvdb::FloatGrid::create(0.0f);
+  grid->setName("labels");  // our grid name, the wrong value type
+  grid->tree().setValue(openvdb::Coord(0, 0, 0), 180.0f);
+  openvdb::io::File f(dir.file("float_labels.vdb"));
+  f.write({grid});
+  f.close();
+  require_error(read_vdb(dir.file("float_labels.vdb")), ErrorCode::InvalidArgument,
+                {"float_labels.vdb", "grid 'labels'", "Tree_float", "expected a uint8 label grid"});
+  require_info_fails(dir.file("float_labels.vdb"), kInvalid, {"expected a uint8 label grid"});
+}
+
+TEST_CASE(".vdb of the wrong grid type: an int32 grid is refused too", "[robust][vdb]") {
+  test::ScratchDir dir("robust_vdb_int");
+  volume_internal::ensure_openvdb();
+  auto grid = openvdb::Int32Grid::create(0);
+  grid->setName("labels");
+  grid->tree().setValue(openvdb::Coord(1, 1, 1), 180);
+  openvdb::io::File f(dir.file("int_labels.vdb"));
+  f.write({grid});
+  f.close();
+  require_error(read_vdb(dir.file("int_labels.vdb")), ErrorCode::InvalidArgument, {"int_labels.vdb", "int32"});
+}
+
+TEST_CASE(".vdb with a non-uniform transform is Unsupported (exit 5)", "[robust][vdb]") {
+  test::ScratchDir dir("robust_vdb_transform");
+  volume_internal::ensure_openvdb();
+  auto grid = LabelGrid::create(uint8_t(0));
+  grid->setName("labels");
+  grid->tree().setValue(openvdb::Coord(0, 0, 0), uint8_t(180));
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(openvdb::math::Mat4d(
+      openvdb::math::Mat4d(1, 0, 0, 0, 0, 2, 0, 0, 0, 0, 3, 0, 0, 0, 0, 1))));
+  openvdb::io::File f(dir.file("stretched.vdb"));
+  f.write({grid});
+  f.close();
+  require_error(read_vdb(dir.file("stretched.vdb")), ErrorCode::Unsupported, {"stretched.vdb", "uniform voxels"});
+  require_info_fails(dir.file("stretched.vdb"), kUnsupported, {"uniform voxels"});
+}
+
+TEST_CASE("truncated .vdb: the first half of a valid file is refused as unreadable", "[robust][vdb]") {
+  test::ScratchDir dir("robust_vdb_truncated");
+  auto ph = make_phantom({32.0, 0});
+  REQUIRE(ph.ok());
+  REQUIRE(write_vdb(*ph, dir.file("whole.vdb")).ok());
+  auto b = file_bytes(dir.file("whole.vdb"));
+  b.resize(b.size() / 2);
+  put_bytes(dir.file("half.vdb"), b);
+  require_error(read_vdb(dir.file("half.vdb")), ErrorCode::InvalidArgument, {"half.vdb", "not a readable .vdb"});
+  require_info_fails(dir.file("half.vdb"), kInvalid, {"half.vdb"});
+}
+
+TEST_CASE(".vdb with a broken tissue table in its metadata is refused naming the metadata", "[robust][vdb]") {
+  test::ScratchDir dir("robust_vdb_meta");
+  volume_internal::ensure_openvdb();
+  auto grid = LabelGrid::create(uint8_t(0));
+  grid->setName("labels");
+  grid->tree().setValue(openvdb::Coord(0, 0, 0), uint8_t(180));
+  grid->insertMeta("sonovox_tissues_tsv", openvdb::StringMetadata("this is\tnot a tissue table\n"));
+  openvdb::io::File f(dir.file("badmeta.vdb"));
+  f.write({grid});
+  f.close();
+  auto r = read_vdb(dir.file("badmeta.vdb"));
+  require_error(r, ErrorCode::InvalidArgument, {"badmeta.vdb", "tissue table metadata"});
+}
