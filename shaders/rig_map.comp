@@ -13,10 +13,10 @@ layout(constant_id = 1) const uint kMode = 2u;
 layout(std430, binding = 0) buffer Points { vec4 points[]; };
 layout(std430, binding = 1) readonly buffer NanoGrid { uint pnanovdb_buf_data[]; };  // owners: joint + 1
 layout(std430, binding = 2) readonly buffer Joints { RigJointGpu svx_rig_joints[]; };
-layout(std430, binding = 3) readonly buffer MapJoints { vec4 map_joints[]; };  // posed head xyz, reach
+layout(std430, binding = 3) readonly buffer MapJoints { vec4 map_joints[]; };  // (head, reach), (tail, 0)
 layout(std430, binding = 4) readonly buffer Colliders { vec4 colliders[]; };
 layout(std430, binding = 5) readonly buffer Params { RigMapParams P; };
-layout(push_constant, std430) uniform Push { DispatchBase dispatch; } pc;
+layout(push_constant, std430) uniform Push { RigMapPush pc; };
 
 #include "nano_labels.glsl"
 #define SVX_RIG_JOINTS_DECLARED
@@ -52,32 +52,93 @@ vec3 forward(vec3 q, out int owner) {
   return xform(blended(j, w), b);
 }
 
-bool is_relative(int a, int b) {
-  return svx_rig_joints[a].info.x == uint(b) || svx_rig_joints[b].info.x == uint(a);
+float segment_distance(vec3 a, vec3 b, vec3 p) {
+  vec3 ab = b - a;
+  float len2 = dot(ab, ab);
+  float t = len2 > 0.0 ? clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+  return length(p - (a + t * ab));
 }
 
-// Returns the rest point, w = 1 inside the body, 0 outside.
-vec4 map_inverse(vec3 p) {
-  const uint kMaxCand = 8u;
-  float score[kMaxCand];
-  int cand[kMaxCand];
-  uint n = 0u;
-  uint max_c = min(P.counts.z, kMaxCand);
-  for (uint j = 0u; j < P.counts.x; ++j) {
-    vec4 hr = map_joints[j];
-    if (hr.w <= 0.0) continue;
-    float d = length(p - hr.xyz);
-    if (d > hr.w * 1.25 + 10.0) continue;
-    vec3 q0 = xform(svx_rig_joints[j].inverse_skinning, p);
-    int o = owner_at(q0);
-    float tier = o == int(j) ? 0.0 : ((o >= 0 && is_relative(o, int(j))) ? 1.0 : 2.0);
-    float s = tier * 1.0e6 + d;
-    // insertion into the sorted list of the best max_c
-    if (n < max_c) {
-      n++;
-    } else if (s >= score[n - 1u]) {
-      continue;
+// q <- A(q)^-1 p - breath(q), from a candidate bone's inverse.
+vec3 fixed_point(int candidate, vec3 p, vec3 q) {
+  for (uint it = 0u; it < P.counts.y; ++it) {
+    int o = owner_at(q);
+    uvec4 j = uvec4(uint(candidate), 0u, 0u, 0u);
+    vec4 w = vec4(1.0, 0.0, 0.0, 0.0);
+    if (o >= 0) svx_rig_weights(uint(o), q, j, w);
+    mat4 a = blended(j, w);
+    vec3 r = inverse(mat3(a)) * (p - a[3].xyz);
+    vec3 next = r - (P.counts.w != 0u ? svx_breath_offset(P.breath, q) : vec3(0.0));
+    float step = length(next - q);
+    q = next;
+    if (step < 1.0e-4) break;
+  }
+  return q;
+}
+
+// Damped Newton steps on F(q) - p (finite-difference Jacobian); returns the residual.
+float newton(vec3 p, inout vec3 q, float res) {
+  int owner;
+  for (uint it = 0u; it < P.counts_colliders.y && res > P.accept.x; ++it) {
+    vec3 f0 = forward(q, owner);
+    float h = 0.25 * P.field_origin_voxel.w;
+    mat3 jac;
+    for (int c = 0; c < 3; ++c) {
+      vec3 dq = vec3(0.0);
+      dq[c] = h;
+      jac[c] = (forward(q + dq, owner) - f0) / h;
     }
+    if (!(abs(determinant(jac)) > 1.0e-9)) break;
+    vec3 step = inverse(jac) * (p - f0);
+    bool improved = false;
+    for (float t = 1.0; t >= 1.0 / 16.0; t *= 0.5) {
+      vec3 qn = q + t * step;
+      float rn = length(forward(qn, owner) - p);
+      if (rn < res) {
+        q = qn;
+        res = rn;
+        improved = true;
+        break;
+      }
+    }
+    if (!improved) break;
+  }
+  return res;
+}
+
+// The rest point, w = 1 inside the body, 0 outside. Same candidate order and passes as invert_point(),
+// except that the bone accepted for the previous point of the chunk (`hint`) is tried first.
+vec4 map_inverse(vec3 p, inout int hint) {
+  if (hint >= 0) {
+    vec3 q0 = xform(svx_rig_joints[hint].inverse_skinning, p);
+    int o = owner_at(q0);
+    if (o >= 0) {
+      uvec4 j;
+      vec4 w;
+      svx_rig_weights(uint(o), q0, j, w);
+      // Rigid region of the hinted bone, no breathing there: q0 is exact.
+      bool breathing = P.counts.w != 0u && dot(svx_breath_offset(P.breath, q0), vec3(1.0)) != 0.0;
+      if (j.x == uint(hint) && w.x >= 1.0 && !breathing) return vec4(q0, 1.0);
+      vec3 q = fixed_point(hint, p, q0);
+      int owner;
+      float res = length(forward(q, owner) - p);
+      if (owner >= 0 && res <= P.accept.x) return vec4(q, 1.0);
+    }
+  }
+  float score[kRigMapMaxCandidates];
+  int cand[kRigMapMaxCandidates];
+  uint n = 0u;
+  uint max_c = min(P.counts.z, kRigMapMaxCandidates);
+  for (uint j = 0u; j < P.counts.x; ++j) {
+    vec4 hr = map_joints[2u * j];
+    if (hr.w <= 0.0) continue;
+    float reach = hr.w + kRigMapReachMarginMm;
+    float d = segment_distance(hr.xyz, map_joints[2u * j + 1u].xyz, p);
+    if (d > reach) continue;
+    float s = d / reach;
+    // insertion into the sorted list of the best max_c (stable: equal scores keep joint order)
+    if (n == max_c && s >= score[n - 1u]) continue;
+    if (n < max_c) n++;
     int k = int(n) - 1;
     while (k > 0 && score[k - 1] > s) {
       score[k] = score[k - 1];
@@ -87,60 +148,39 @@ vec4 map_inverse(vec3 p) {
     score[k] = s;
     cand[k] = int(j);
   }
-  vec4 best = vec4(0.0);
+  vec3 best = vec3(0.0);
   float best_res = 3.0e38;
+  bool have = false;
   for (uint c = 0u; c < n; ++c) {
     int jc = cand[c];
-    vec3 q = xform(svx_rig_joints[jc].inverse_skinning, p);
-    for (uint it = 0u; it < P.counts.y; ++it) {
-      int o = owner_at(q);
-      uvec4 j = uvec4(uint(jc), 0u, 0u, 0u);
-      vec4 w = vec4(1.0, 0.0, 0.0, 0.0);
-      if (o >= 0) svx_rig_weights(uint(o), q, j, w);
-      mat4 a = blended(j, w);
-      mat3 ai = inverse(mat3(a));
-      vec3 r = ai * (p - a[3].xyz);
-      vec3 next = r - (P.counts.w != 0u ? svx_breath_offset(P.breath, q) : vec3(0.0));
-      float step = length(next - q);
-      q = next;
-      if (step < 1.0e-4) break;
-    }
+    vec3 q0 = xform(svx_rig_joints[jc].inverse_skinning, p);
+    if (owner_at(q0) < 0) continue;
+    vec3 q = fixed_point(jc, p, q0);
     int owner;
     float res = length(forward(q, owner) - p);
-    // Damped Newton steps when the fixed point did not converge (fast-turning blends).
-    for (uint it = 0u; it < P.counts_colliders.y && res > P.accept.x; ++it) {
-      vec3 f0 = forward(q, owner);
-      float h = 0.25 * P.field_origin_voxel.w;
-      mat3 jac;
-      for (int c = 0; c < 3; ++c) {
-        vec3 dq = vec3(0.0);
-        dq[c] = h;
-        jac[c] = (forward(q + dq, owner) - f0) / h;
-      }
-      if (!(abs(determinant(jac)) > 1.0e-9)) break;
-      vec3 step = inverse(jac) * (p - f0);
-      bool improved = false;
-      for (float t = 1.0; t >= 1.0 / 16.0; t *= 0.5) {
-        vec3 qn = q + t * step;
-        float rn = length(forward(qn, owner) - p);
-        if (rn < res) {
-          q = qn;
-          res = rn;
-          improved = true;
-          break;
-        }
-      }
-      if (!improved) break;
-    }
-    forward(q, owner);
     if (owner < 0) continue;
     if (res < best_res) {
       best_res = res;
-      best = vec4(q, 0.0);
+      best = q;
+      have = true;
     }
-    if (res <= P.accept.x) return vec4(q, 1.0);
+    if (res <= P.accept.x) {
+      hint = jc;
+      return vec4(q, 1.0);
+    }
   }
-  return vec4(best.xyz, 0.0);
+  if (have && P.counts_colliders.y > 0u) {
+    vec3 q = best;
+    float res = newton(p, q, best_res);
+    int owner;
+    forward(q, owner);
+    if (owner >= 0 && res < best_res) {
+      best = q;
+      best_res = res;
+    }
+    if (best_res <= P.accept.x) return vec4(best, 1.0);
+  }
+  return vec4(best, 0.0);
 }
 
 // Seed's methods: colliders hold, for spheres, (posed centre, radius) + (joint, 0, 0, 0) per sphere; for
@@ -182,12 +222,17 @@ vec4 map_collider(vec3 p) {
 }
 
 void main() {
-  uint i = pc.dispatch.base + gl_GlobalInvocationID.x;
-  if (i >= pc.dispatch.count) return;
+  uint chunk = pc.dispatch.base + gl_GlobalInvocationID.x;
+  if (chunk >= pc.dispatch.count) return;
   acc = svx_labels_accessor();
-  vec3 p = points[i].xyz;
-  vec4 r = kMode == kRigMapInverse ? map_inverse(p) : map_collider(p);
-  // Inverse: a point with no accepted preimage is outside the body. Colliders: the containing bone's
-  // inverse (w = 0 when that lands outside the body: it reads air there anyway).
-  points[i] = (kMode == kRigMapInverse && r.w == 0.0) ? vec4(vec3(kRigMapOutside), 0.0) : r;
+  int hint = -1;
+  uint first = chunk * kRigMapChunk;
+  uint last = min(first + kRigMapChunk, pc.point_count);
+  for (uint i = first; i < last; ++i) {
+    vec3 p = points[i].xyz;
+    vec4 r = kMode == kRigMapInverse ? map_inverse(p, hint) : map_collider(p);
+    // Inverse: a point with no accepted preimage is outside the body. Colliders: the containing bone's
+    // inverse (w = 0 when that lands outside the body: it reads air there anyway).
+    points[i] = (kMode == kRigMapInverse && r.w == 0.0) ? vec4(vec3(kRigMapOutside), 0.0) : r;
+  }
 }

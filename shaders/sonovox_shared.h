@@ -305,12 +305,24 @@ struct RigBreathGpu {
 
 // --- rig: posed -> rest mapping (engine/rig/mapping_gpu.cpp, shaders/rig_map.comp) -------------------
 // Bindings: 0 points (vec4, rewritten in place), 1 owners NanoVDB grid (joint + 1), 2 RigJointGpu per joint,
-// 3 vec4 per joint (posed head xyz, reach mm), 4 colliders (vec4s), 5 RigMapParams. Push: DispatchBase.
+// 3 two vec4 per joint (posed head xyz + reach mm, posed tail xyz), 4 colliders (vec4s), 5 RigMapParams. Push: DispatchBase.
 SVX_CONST(uint, kRigMapLocalSize, 64u);
 SVX_CONST(uint, kRigMapSphere, 0u);   // specialization constant 1 = the method
 SVX_CONST(uint, kRigMapHull, 1u);
 SVX_CONST(uint, kRigMapInverse, 2u);
 SVX_CONST(float, kRigMapOutside, -1.0e7);  // mm: where points that map outside the body are sent
+SVX_CONST(float, kRigMapReachMarginMm, 10.0);  // candidate bones: posed segment within reach + this
+SVX_CONST(uint, kRigMapMaxCandidates, 8u);
+// Each invocation maps kRigMapChunk consecutive points (the scanner writes them along a line, so one
+// NanoVDB accessor stays hot and the last accepted bone is tried first).
+SVX_CONST(uint, kRigMapChunk, 16u);
+struct RigMapPush {
+  DispatchBase dispatch;  // over chunks
+  uint point_count;
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
 struct RigMapParams {
   vec4 field_origin_voxel;  // owners grid: xyz world position of voxel (0,0,0)'s centre, w voxel size (mm)
   uvec4 counts;             // x joints, y fixed-point iterations, z candidates per sample, w breathing on

@@ -2,8 +2,10 @@
 //   bench_scan [--frames N] [--lines L] [--samples S] [--image W]
 // Modes, measured in the same run, alternating frame by frame so machine load hits both alike:
 //   static   rest-pose body, identity mapping (the product's path today)
-//   mapped   a per-sample GPU mapping pass (TranslationMapping, breathing-like 2 s period motion) in
-//            place of the rig's inverse skinning, which has not landed: the cost of a mapping stage
+//   mapped   a per-sample GPU mapping pass (TranslationMapping, breathing-like motion): a cheap mapping
+//   posed    the phantom posed (arms_raised_90) and breathing (4 s period at 30 fps, organ motion), every
+//            sample mapped back to the rest pose by the rig's inverse mapping (RigPointMapping), the mapper
+//            rebuilt each frame for the new breath phase
 // Each frame moves the probe a little (a trainee sweeping) and reads the image back; the envelope is
 // not read back. Wall time per frame = scan() call (upload of parameters, submit, wait, readback).
 #include <algorithm>
@@ -17,6 +19,9 @@
 #include <nlohmann/json.hpp>
 
 #include "sonovox/ultrasound/scanner.h"
+#ifdef SONOVOX_HAVE_RIG
+#include "sonovox/rig/posed_body.h"
+#endif
 #include "sonovox/volume/phantom.h"
 
 using namespace sonovox;
@@ -52,21 +57,45 @@ int main(int argc, char** argv) {
   if (!moved) { std::cerr << moved.error().message << "\n"; return 1; }
   std::shared_ptr<TranslationMapping> mapping = std::move(*moved);
   auto identity = std::make_shared<IdentityMapping>();
+  int mode_count = 2;
+#ifdef SONOVOX_HAVE_RIG
+  auto rig = load_rig_spec("phantom");
+  if (!rig) { std::cerr << rig.error().message << "\n"; return 1; }
+  auto posed = PosedBody::create(*body, std::move(*rig));
+  if (!posed) { std::cerr << posed.error().message << "\n"; return 1; }
+  auto pose = load_pose_spec("arms_raised_90");
+  if (!pose) { std::cerr << pose.error().message << "\n"; return 1; }
+  auto rig_map = RigPointMapping::create(*ctx, posed->field());
+  if (!rig_map) { std::cerr << rig_map.error().message << "\n"; return 1; }
+  std::shared_ptr<RigPointMapping> rig_mapping = std::move(*rig_map);
+  mode_count = 3;
+#endif
 
   const ProbePlacement base{.position_mm = {118, -70, 1150}, .beam = {-1, 0, 0}, .lateral = {0, 0, 1}};
   struct Mode { std::string name; std::vector<double> wall_ms; std::map<std::string, std::vector<double>> stage_ms; };
-  Mode modes[2] = {{"static", {}, {}}, {"mapped", {}, {}}};
+  Mode modes[3] = {{"static", {}, {}}, {"mapped", {}, {}}, {"posed", {}, {}}};
   for (int f = -3; f < frames; ++f) {  // 3 warm-up frames
-    for (int m = 0; m < 2; ++m) {
+    for (int m = 0; m < mode_count; ++m) {
       ProbePlacement at = base;
       at.position_mm.z += 0.2 * f;  // sweeping
-      if (m == 1) {
+      const auto t0 = std::chrono::steady_clock::now();
+      if (m == 2) {
+#ifdef SONOVOX_HAVE_RIG
+        if (Status st = posed->set_pose(*pose, {.phase = f / 120.0, .model = BreathModel::OrganMotion}); !st) {
+          std::cerr << st.error().message << "\n";
+          return 1;
+        }
+        auto mapper = posed->mapper(MappingMode::Inverse);
+        if (!mapper) { std::cerr << mapper.error().message << "\n"; return 1; }
+        if (Status st = rig_mapping->set(*mapper); !st) { std::cerr << st.error().message << "\n"; return 1; }
+        scanner->set_mapping(rig_mapping);
+#endif
+      } else if (m == 1) {
         mapping->offset_mm = {0.0, 0.0, 8.0 * std::sin(2 * 3.14159265 * f / 60.0)};  // 2 s breath at 30 fps
         scanner->set_mapping(mapping);
       } else {
         scanner->set_mapping(identity);
       }
-      const auto t0 = std::chrono::steady_clock::now();
       auto frame = scanner->scan(probe, at, {.read_envelope = false});
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (!frame) { std::cerr << frame.error().message << "\n"; return 1; }
@@ -82,7 +111,8 @@ int main(int argc, char** argv) {
   j["image"] = {probe.image_width, probe.image_height};
   j["elevation_samples"] = probe.elevation_samples;
   j["frames"] = frames;
-  for (const Mode& m : modes) {
+  for (int mi = 0; mi < mode_count; ++mi) {
+    const Mode& m = modes[mi];
     const double wall = median(m.wall_ms);
     nlohmann::json stages = nlohmann::json::object();
     double gpu = 0;

@@ -54,6 +54,7 @@ Result<BodyScene> BodyScene::create(gpu::Context& ctx, const LabelVolume& body, 
       bl.color = glm::vec3(layer.color_rgb[0], layer.color_rgb[1], layer.color_rgb[2]) / 255.0f;
       bl.visible = default_layer_visible(bl.name);
       bl.mesh = std::move(*lm);
+      bl.rest = d.mesh;
       s.layers_.push_back(std::move(bl));
     }
   }

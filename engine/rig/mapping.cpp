@@ -13,10 +13,6 @@ namespace sonovox {
 namespace rig_map_internal {
 namespace {
 
-bool is_relative(const Skeleton& s, int a, int b) {
-  return s.joints[size_t(a)].parent == b || s.joints[size_t(b)].parent == a;
-}
-
 glm::dmat4 blended_matrix(const Deformation& d, const JointWeights& w) {
   glm::dmat4 a(0.0);
   for (int i = 0; i < w.count; ++i) a += double(w.weights[size_t(i)]) * d.skinning[w.joints[size_t(i)]];
@@ -34,7 +30,9 @@ std::vector<MapJoint> map_joints(const OwnershipField& field, const Deformation&
     m.skinning = deformation.skinning[j];
     m.inverse = glm::inverse(m.skinning);
     m.rest_head_mm = s.rest_position_mm(int(j));
+    m.rest_tail_mm = joint_tail(s, int(j));
     m.posed_head_mm = glm::dvec3(m.skinning * glm::dvec4(m.rest_head_mm, 1.0));
+    m.posed_tail_mm = glm::dvec3(m.skinning * glm::dvec4(m.rest_tail_mm, 1.0));
     m.reach_mm = j < reach_mm.size() ? reach_mm[j] : 0.0;
   }
   return out;
@@ -50,81 +48,89 @@ glm::dvec3 forward_point(const OwnershipField& field, const Deformation& deforma
   return glm::dvec3(blended_matrix(deformation, w) * glm::dvec4(b, 1.0));
 }
 
+// Fixed-point refinement of q from a candidate bone's inverse: q <- A(q)^-1 p - breath(q).
+glm::dvec3 fixed_point(const OwnershipField& field, const Deformation& deformation, int candidate,
+                       const glm::dvec3& p_mm, glm::dvec3 q, int iterations) {
+  for (int it = 0; it < iterations; ++it) {
+    const int o = field.owner_at_world(q);
+    JointWeights w;
+    if (o < 0) {
+      w.count = 1;
+      w.joints[0] = uint16_t(candidate);
+      w.weights[0] = 1.0f;
+    } else {
+      w = field.weights_for_owner(o, q);
+    }
+    const glm::dvec3 r = glm::dvec3(glm::inverse(blended_matrix(deformation, w)) * glm::dvec4(p_mm, 1.0));
+    const glm::dvec3 next = r - breath_offset(deformation.breath, q);
+    const double step = glm::length(next - q);
+    q = next;
+    if (step < 1e-4) break;
+  }
+  return q;
+}
+
+// Damped Newton steps on F(q) - p with a finite-difference Jacobian; returns the residual.
+double newton(const OwnershipField& field, const Deformation& deformation, const glm::dvec3& p_mm, glm::dvec3& q,
+              double res, double accept_mm, int steps) {
+  for (int it = 0; it < steps && res > accept_mm; ++it) {
+    const glm::dvec3 f0 = forward_point(field, deformation, q);
+    const double h = 0.25 * field.owners().voxel_mm();
+    glm::dmat3 jac;
+    for (int c = 0; c < 3; ++c) {
+      glm::dvec3 dq(0.0);
+      dq[c] = h;
+      jac[c] = (forward_point(field, deformation, q + dq) - f0) / h;
+    }
+    if (!(std::abs(glm::determinant(jac)) > 1e-9)) break;
+    const glm::dvec3 step = glm::inverse(jac) * (p_mm - f0);
+    bool improved = false;
+    for (double t = 1.0; t >= 1.0 / 16.0; t *= 0.5) {
+      const glm::dvec3 qn = q + t * step;
+      const double rn = glm::length(forward_point(field, deformation, qn) - p_mm);
+      if (rn < res) {
+        q = qn;
+        res = rn;
+        improved = true;
+        break;
+      }
+    }
+    if (!improved) break;
+  }
+  return res;
+}
+
 InverseResult invert_point(const OwnershipField& field, const Deformation& deformation,
                            const std::vector<MapJoint>& joints, const InverseOptions& options,
                            const glm::dvec3& p_mm) {
-  const Skeleton& s = field.skeleton();
   const double accept_mm = options.accept_voxels * field.owners().voxel_mm();
-  // Candidate bones: those whose posed reach contains p; the ones whose own inverse lands in a voxel they
-  // (or a neighbour) own first, then by distance.
+  // Candidate bones: those whose posed bone segment is within reach of p, nearest (relative to the reach)
+  // first. Shader rig_map.comp keeps the same order and the same ties (lower joint index first).
   struct Candidate {
     double score;
     int joint;
-    glm::dvec3 q0;
   };
   std::vector<Candidate> cands;
   for (size_t j = 0; j < joints.size(); ++j) {
     const MapJoint& m = joints[j];
     if (m.reach_mm <= 0.0) continue;
-    const double d = glm::length(p_mm - m.posed_head_mm);
-    if (d > m.reach_mm * 1.25 + 10.0) continue;
-    const glm::dvec3 q0 = glm::dvec3(m.inverse * glm::dvec4(p_mm, 1.0));
-    const int o = field.owner_at_world(q0);
-    const double tier = o == int(j) ? 0.0 : (o >= 0 && is_relative(s, o, int(j)) ? 1.0 : 2.0);
-    cands.push_back({tier * 1e6 + d, int(j), q0});
+    const double d = segment_distance(m.posed_head_mm, m.posed_tail_mm, p_mm);
+    if (d > m.reach_mm + kReachMarginMm) continue;
+    cands.push_back({d / (m.reach_mm + kReachMarginMm), int(j)});
   }
-  std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
+  std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
   if (int(cands.size()) > options.max_candidates) cands.resize(size_t(options.max_candidates));
 
+  // Pass 1: each candidate whose inverse lands in the body, refined by the fixed point; the first that
+  // maps back onto p wins. Pass 2: Newton from the best of them (fast-turning blends).
   InverseResult best;
   best.residual_mm = std::numeric_limits<double>::infinity();
   for (const Candidate& c : cands) {
-    glm::dvec3 q = c.q0;
-    for (int it = 0; it < options.iterations; ++it) {
-      const int o = field.owner_at_world(q);
-      JointWeights w;
-      if (o < 0) {
-        w.count = 1;
-        w.joints[0] = uint16_t(c.joint);
-        w.weights[0] = 1.0f;
-      } else {
-        w = field.weights_for_owner(o, q);
-      }
-      const glm::dvec3 r = glm::dvec3(glm::inverse(blended_matrix(deformation, w)) * glm::dvec4(p_mm, 1.0));
-      const glm::dvec3 next = r - breath_offset(deformation.breath, q);
-      const double step = glm::length(next - q);
-      q = next;
-      if (step < 1e-4) break;
-    }
+    const glm::dvec3 q0 = glm::dvec3(joints[size_t(c.joint)].inverse * glm::dvec4(p_mm, 1.0));
+    if (field.owner_at_world(q0) < 0) continue;
+    const glm::dvec3 q = fixed_point(field, deformation, c.joint, p_mm, q0, options.iterations);
     int owner = -1;
-    double res = glm::length(forward_point(field, deformation, q, &owner) - p_mm);
-    // Where the blend turns fast (a shoulder raised 90 degrees, a hip flexed) the fixed point need not
-    // contract: finish with damped Newton steps on F(q) - p (finite-difference Jacobian).
-    for (int it = 0; it < options.newton_steps && res > accept_mm; ++it) {
-      const glm::dvec3 f0 = forward_point(field, deformation, q);
-      const double h = 0.25 * field.owners().voxel_mm();
-      glm::dmat3 jac;
-      for (int c = 0; c < 3; ++c) {
-        glm::dvec3 dq(0.0);
-        dq[c] = h;
-        jac[c] = (forward_point(field, deformation, q + dq) - f0) / h;
-      }
-      if (!(std::abs(glm::determinant(jac)) > 1e-9)) break;
-      const glm::dvec3 step = glm::inverse(jac) * (p_mm - f0);
-      bool improved = false;
-      for (double t = 1.0; t >= 1.0 / 16.0; t *= 0.5) {
-        const glm::dvec3 qn = q + t * step;
-        const double rn = glm::length(forward_point(field, deformation, qn) - p_mm);
-        if (rn < res) {
-          q = qn;
-          res = rn;
-          improved = true;
-          break;
-        }
-      }
-      if (!improved) break;
-    }
-    forward_point(field, deformation, q, &owner);
+    const double res = glm::length(forward_point(field, deformation, q, &owner) - p_mm);
     if (owner < 0) continue;
     if (res < best.residual_mm) {
       best.rest = q;
@@ -136,7 +142,17 @@ InverseResult invert_point(const OwnershipField& field, const Deformation& defor
       return best;
     }
   }
-  best.inside = false;
+  if (best.candidate >= 0 && options.newton_steps > 0) {
+    glm::dvec3 q = best.rest;
+    const double res = newton(field, deformation, p_mm, q, best.residual_mm, accept_mm, options.newton_steps);
+    int owner = -1;
+    forward_point(field, deformation, q, &owner);
+    if (owner >= 0 && res < best.residual_mm) {
+      best.rest = q;
+      best.residual_mm = res;
+    }
+    best.inside = best.residual_mm <= accept_mm;
+  }
   return best;
 }
 
@@ -167,7 +183,8 @@ RestMapper& RestMapper::operator=(RestMapper&&) noexcept = default;
 RestMapper::~RestMapper() = default;
 
 Result<RestMapper> RestMapper::create(const OwnershipField& field, const Deformation& deformation, MappingMode mode,
-                                      const SkinnedMesh* skin, const InverseOptions& options) {
+                                      const SkinnedMesh* skin, const InverseOptions& options,
+                                      std::shared_ptr<const MappingRestData> rest) {
   const size_t n = field.skeleton().joints.size();
   if (deformation.skinning.size() != n)
     return fail(ErrorCode::InvalidArgument, "mapping: the deformation has " +
@@ -183,9 +200,15 @@ Result<RestMapper> RestMapper::create(const OwnershipField& field, const Deforma
   impl->deformation = deformation;
   impl->mode = mode;
   impl->options = options;
-  FieldStats stats = gather_field_stats(field);
-  impl->joints = map_joints(field, deformation, stats.reach_mm);
-  if (mode == MappingMode::Sphere) impl->spheres = std::move(stats.spheres);
+  if (!rest || rest->field != &field) {
+    auto data = std::make_shared<MappingRestData>();
+    data->field = &field;
+    data->stats = gather_field_stats(field);
+    rest = std::move(data);
+  }
+  impl->rest = rest;
+  impl->joints = map_joints(field, deformation, rest->stats.reach_mm);
+  if (mode == MappingMode::Sphere) impl->spheres = rest->stats.spheres;
   if (mode == MappingMode::Hull) {
     if (!skin) return fail(ErrorCode::InvalidArgument, "mapping 'hull' needs the rig's skin mesh with weights");
     auto hulls = build_bone_hulls(*skin, deformation, field);
@@ -196,6 +219,7 @@ Result<RestMapper> RestMapper::create(const OwnershipField& field, const Deforma
 }
 
 MappingMode RestMapper::mode() const { return impl_->mode; }
+std::shared_ptr<const MappingRestData> RestMapper::rest_data() const { return impl_->rest; }
 const std::vector<BoneSphere>& RestMapper::spheres() const { return impl_->spheres; }
 const std::vector<BoneHull>& RestMapper::hulls() const { return impl_->hulls; }
 const Deformation& RestMapper::deformation() const { return impl_->deformation; }

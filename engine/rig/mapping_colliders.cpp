@@ -69,13 +69,35 @@ std::vector<BoneSphere> spheres_along(const AxisFit& fit, int joint) {
   return out;
 }
 
+glm::dvec3 joint_tail(const Skeleton& skeleton, int joint) {
+  const glm::dvec3 head = skeleton.rest_position_mm(joint);
+  const std::vector<int> kids = skeleton.children(joint);
+  if (!kids.empty()) {
+    glm::dvec3 sum(0.0);
+    for (int c : kids) sum += skeleton.rest_position_mm(c);
+    return sum / double(kids.size());
+  }
+  const int parent = skeleton.joints[size_t(joint)].parent;
+  return parent < 0 ? head : head + 0.5 * (head - skeleton.rest_position_mm(parent));
+}
+
+double segment_distance(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& p) {
+  const glm::dvec3 ab = b - a;
+  const double len2 = glm::dot(ab, ab);
+  const double t = len2 > 0.0 ? std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+  return glm::length(p - (a + t * ab));
+}
+
 FieldStats gather_field_stats(const OwnershipField& field) {
   const Skeleton& s = field.skeleton();
   const size_t n = s.joints.size();
   FieldStats stats;
   stats.reach_mm.assign(n, 0.0);
-  std::vector<glm::dvec3> heads(n);
-  for (size_t j = 0; j < n; ++j) heads[j] = s.rest_position_mm(int(j));
+  std::vector<glm::dvec3> heads(n), tails(n);
+  for (size_t j = 0; j < n; ++j) {
+    heads[j] = s.rest_position_mm(int(j));
+    tails[j] = joint_tail(s, int(j));
+  }
   std::vector<std::vector<glm::dvec3>> samples(n);
   const LabelVolume& owners = field.owners();
   const LabelGrid& grid = *owners.impl().grid;
@@ -90,7 +112,7 @@ FieldStats gather_field_stats(const OwnershipField& field) {
       const glm::dvec3 ijk((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(),
                            (corner & 4) ? hi.z() : lo.z());
       const glm::dvec3 p = owners.index_to_world(ijk);
-      stats.reach_mm[j] = std::max(stats.reach_mm[j], glm::length(p - heads[j]));
+      stats.reach_mm[j] = std::max(stats.reach_mm[j], segment_distance(heads[j], tails[j], p));
       if (box.volume() == 1) break;
     }
     const openvdb::Coord c = lo;

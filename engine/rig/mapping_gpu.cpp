@@ -58,7 +58,7 @@ Result<std::unique_ptr<RigPointMapping>> RigPointMapping::create(gpu::Context& c
   for (uint32_t mode = 0; mode < 3; ++mode) {
     auto pipe = gpu::ComputePipeline::create(ctx, {.spirv = kRigMapCompSpv,
                                                    .storage_buffer_count = 6,
-                                                   .push_constant_size = sizeof(gpu::shader::DispatchBase),
+                                                   .push_constant_size = sizeof(gpu::shader::RigMapPush),
                                                    .specialization = {gpu::shader::kRigMapLocalSize, mode},
                                                    .debug_name = "rig_map"});
     if (!pipe) return pipe.error();
@@ -92,8 +92,11 @@ Status RigPointMapping::set(const RestMapper& mapper) {
   m.joint_count = table.size();
   if (Status st = m.put(m.joints, table.data(), table.size() * sizeof(table[0]), "rig map joints"); !st) return st;
   std::vector<glm::vec4> heads;
-  for (const auto& j : mapper.impl().joints) heads.emplace_back(glm::vec3(j.posed_head_mm), float(j.reach_mm));
-  if (Status st = m.put(m.map_joints, heads.data(), heads.size() * 16, "rig map heads"); !st) return st;
+  for (const auto& j : mapper.impl().joints) {
+    heads.emplace_back(glm::vec3(j.posed_head_mm), float(j.reach_mm));
+    heads.emplace_back(glm::vec3(j.posed_tail_mm), 0.0f);
+  }
+  if (Status st = m.put(m.map_joints, heads.data(), heads.size() * 16, "rig map segments"); !st) return st;
 
   std::vector<glm::vec4> col;
   uint32_t collider_count = 0;
@@ -144,7 +147,11 @@ Status RigPointMapping::record(gpu::Context& ctx, VkCommandBuffer cmd, const gpu
   }
   pipe.bind(cmd);
   pipe.bind_set(cmd, m.set);
-  auto n = gpu::dispatch_1d(ctx, cmd, pipe, count, gpu::shader::kRigMapLocalSize);
+  gpu::shader::RigMapPush push{};
+  push.point_count = count;
+  pipe.push(cmd, push);  // dispatch_1d writes the DispatchBase (over chunks) at offset 0
+  const uint32_t chunks = (count + gpu::shader::kRigMapChunk - 1) / gpu::shader::kRigMapChunk;
+  auto n = gpu::dispatch_1d(ctx, cmd, pipe, chunks, gpu::shader::kRigMapLocalSize);
   if (!n) return n.error();
   return ok_status();
 }

@@ -55,6 +55,7 @@ struct PosedBody::Impl {
   Pose pose;
   BreathState breath;
   Deformation deformation;
+  std::shared_ptr<const MappingRestData> map_rest;  // reused by every mapper of this field
 };
 
 PosedBody::PosedBody(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -118,7 +119,10 @@ Result<RestMapper> PosedBody::mapper(MappingMode mode) {
     if (!s) return s.error();
     skin_mesh = *s;
   }
-  return RestMapper::create(*impl_->field, impl_->deformation, mode, skin_mesh, impl_->options.inverse);
+  auto m = RestMapper::create(*impl_->field, impl_->deformation, mode, skin_mesh, impl_->options.inverse,
+                              impl_->map_rest);
+  if (m) impl_->map_rest = m->rest_data();
+  return m;
 }
 
 }  // namespace sonovox

@@ -6,6 +6,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include "sonovox/gpu/shared.h"
 #include "sonovox/rig/mapping.h"
 
 namespace sonovox::rig_map_internal {
@@ -14,10 +15,14 @@ namespace sonovox::rig_map_internal {
 struct MapJoint {
   glm::dmat4 skinning{1.0};   // rest -> posed
   glm::dmat4 inverse{1.0};    // posed -> rest
-  glm::dvec3 rest_head_mm{0.0};
-  glm::dvec3 posed_head_mm{0.0};
-  double reach_mm = 0.0;      // every voxel the joint owns lies within this of its rest head
+  glm::dvec3 rest_head_mm{0.0}, rest_tail_mm{0.0};    // the bone segment (joint_tail)
+  glm::dvec3 posed_head_mm{0.0}, posed_tail_mm{0.0};
+  double reach_mm = 0.0;      // every voxel the joint owns lies within this of its rest segment
 };
+
+// The far end of a joint's bone: the mean of its children's heads, or for a leaf half its parent bone on.
+glm::dvec3 joint_tail(const Skeleton& skeleton, int joint);
+double segment_distance(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& p);
 
 // Rest-pose statistics of the ownership field, gathered in one pass over its voxels.
 struct FieldStats {
@@ -40,6 +45,8 @@ std::vector<BoneSphere> spheres_along(const AxisFit& fit, int joint);
 // Convex hull (qhull) of points as outward planes; empty with an error for degenerate sets.
 Result<BoneHull> convex_hull(const std::vector<glm::dvec3>& points, int joint);
 
+inline constexpr double kReachMarginMm = gpu::shader::kRigMapReachMarginMm;
+
 // The inverse mapping of one point (CPU reference of shaders/rig_map.comp).
 struct InverseResult {
   bool inside = false;     // accepted: maps back onto p inside the body
@@ -61,6 +68,10 @@ std::vector<MapJoint> map_joints(const OwnershipField& field, const Deformation&
 }  // namespace sonovox::rig_map_internal
 
 namespace sonovox {
+struct MappingRestData {
+  const OwnershipField* field = nullptr;
+  rig_map_internal::FieldStats stats;
+};
 struct RestMapper::Impl {
   const OwnershipField* field = nullptr;
   Deformation deformation;
@@ -69,5 +80,6 @@ struct RestMapper::Impl {
   std::vector<rig_map_internal::MapJoint> joints;
   std::vector<BoneSphere> spheres;
   std::vector<BoneHull> hulls;
+  std::shared_ptr<const MappingRestData> rest;
 };
 }  // namespace sonovox

@@ -31,8 +31,9 @@ Status write_frame(const UltrasoundFrame& f, const FrameOutputPaths& paths) {
   const int w = int(f.width), h = int(f.height);
   const std::pair<const std::string*, const std::vector<uint8_t>*> pngs[] = {
       {&paths.image, &f.image}, {&paths.labels, &f.labels}, {&paths.mask, &f.mask}};
-  for (const auto& [path, pixels] : pngs) {
-    Status st = stage(*path, [&](const std::string& t) { return write_png_gray(t, w, h, pixels->data()); });
+  for (const auto& entry : pngs) {  // no structured binding: clang 14 (fuzz build) cannot capture one
+    const std::vector<uint8_t>* pixels = entry.second;
+    Status st = stage(*entry.first, [&](const std::string& t) { return write_png_gray(t, w, h, pixels->data()); });
     if (!st) return remove_staged(st.error());
   }
   Status st = stage(paths.envelope, [&](const std::string& t) {

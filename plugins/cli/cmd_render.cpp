@@ -1,8 +1,11 @@
-// sonovox render BODY [--rig R --pose P --breath B] [--camera EYE,TARGET,UP] [--fov DEG]
+// sonovox render BODY [--rig R --pose P --breath B --breath-model M --mapping sphere|hull|inverse]
+//                [--camera EYE,TARGET,UP] [--fov DEG]
 //                [--probe TYPE --at X,Y,Z --beam X,Y,Z --lateral X,Y,Z [--snap-to-skin] probe options...]
 //                [--plane bmode|labels|none] [--skin-opacity A] [--tissues all|none|G1,G2,...]
 //                [--skin-triangles N] --size W,H --out view.png [--us-out us.png] [--json]
-// The headless 3D view: the same Renderer the simulator window uses, drawn into an offscreen image.
+// The headless 3D view: the same Renderer the simulator window uses, drawn into an offscreen image. With a
+// rig the display skin (and tissue layers) are skinned into the pose, the probe snaps to the posed skin and
+// the fan is scanned through the rig's posed -> rest mapping (RigPointMapping), as `sonovox scan` does.
 #include <iostream>
 #include <set>
 #include <sstream>
@@ -12,8 +15,10 @@
 #include "cli_util.h"
 #include "commands.h"
 #include "probe_options.h"
+#include "rig_options.h"
 #include "sonovox/gpu/gpu.h"
 #include "sonovox/render/body_scene.h"
+#include "sonovox/render/posed_scene.h"
 #include "sonovox/render/renderer.h"
 #include "sonovox/ultrasound/frame_io.h"
 #include "sonovox/ultrasound/scanner.h"
@@ -23,7 +28,8 @@ namespace sonovox::cli {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: sonovox render BODY [--camera EYE,TARGET,UP] [--fov DEG] [--probe convex|linear|phased --at X,Y,Z "
+    "usage: sonovox render BODY [--rig RIG --pose POSE --breath PHASE --breath-model organ|bone|none "
+    "--mapping sphere|hull|inverse] [--camera EYE,TARGET,UP] [--fov DEG] [--probe convex|linear|phased --at X,Y,Z "
     "--beam X,Y,Z --lateral X,Y,Z [--snap-to-skin] (scan's probe options)] [--plane bmode|labels|none] "
     "[--skin-opacity A] [--tissues all|none|G1,G2,...] [--skin-triangles N] --size W,H --out view.png "
     "[--us-out us.png] [--json]";
@@ -73,7 +79,7 @@ Status apply_tissues(const std::string& text, std::vector<render::BodyLayer>& la
 }  // namespace
 
 int cmd_render(int argc, char** argv) {
-  std::vector<std::string> options = {"--rig", "--pose", "--breath", "--camera", "--fov", "--plane", "--skin-opacity",
+  std::vector<std::string> options = {"--rig", "--pose", "--breath", "--breath-model", "--mapping", "--camera", "--fov", "--plane", "--skin-opacity",
                                       "--tissues", "--skin-triangles", "--size", "--out", "--us-out"};
   for (const std::string& o : probe_option_names()) options.push_back(o);
   auto args = parse_args(argc, argv, 2, {"--snap-to-skin", "--json"}, options);
@@ -82,12 +88,8 @@ int cmd_render(int argc, char** argv) {
   if (a.positional.size() != 1 || !a.value("--out") || !a.value("--size")) {
     return report("render", fail(ErrorCode::InvalidArgument, kUsage));
   }
-  for (const char* rig_option : {"--rig", "--pose", "--breath"}) {
-    if (a.value(rig_option)) {
-      return report("render", fail(ErrorCode::Unsupported, rig_option,
-                                   ": posed bodies need the rig (not wired into render yet); the rest pose needs no rig"));
-    }
-  }
+  auto rig_request = parse_rig_options(a, a.positional[0]);
+  if (!rig_request) return report("render", rig_request.error());
   auto size = parse_size("--size", *a.value("--size"));
   if (!size) return report("render", size.error());
   if (size->x > 8192 || size->y > 8192) {
@@ -142,8 +144,19 @@ int cmd_render(int argc, char** argv) {
   auto body = load_body(a.positional[0], terminal_progress("loading"));
   end_progress();
   if (!body) return report("render", body.error());
+  // A posed, breathing body: its posed -> rest mapper places the probe on the posed skin.
+  std::optional<PosedBody> posed;
+  std::optional<RestMapper> mapper;
+  if (rig_request->active()) {
+    auto pb = make_posed_body(*body, *rig_request);
+    if (!pb) return report("render", pb.error());
+    posed.emplace(std::move(*pb));
+    auto m = posed->mapper(rig_request->mapping);
+    if (!m) return report("render", m.error());
+    mapper.emplace(std::move(*m));
+  }
   if (with_probe && a.has("--snap-to-skin")) {
-    auto snapped = snap_to_skin(*body, at);
+    auto snapped = mapper ? snap_to_posed_skin(*mapper, *body, at) : snap_to_skin(*body, at);
     if (!snapped) return report("render", snapped.error());
     at = *snapped;
   }
@@ -156,12 +169,21 @@ int cmd_render(int argc, char** argv) {
   if (const std::string* t = a.value("--tissues"); t && opacity < 1.0) {
     if (Status st = apply_tissues(*t, scene_meshes->layers()); !st) return report("render", st.error());
   }
+  std::optional<render::PosedScene> posed_scene;
+  glm::dvec3 box_lo = scene_meshes->bbox_min_mm(), box_hi = scene_meshes->bbox_max_mm();
+  if (posed) {
+    auto ps = render::PosedScene::create(*ctx, *scene_meshes, *posed, {.tissues = !scene_meshes->layers().empty()});
+    if (!ps) return report("render", ps.error());
+    posed_scene.emplace(std::move(*ps));
+    if (Status st = posed_scene->update(*ctx, posed->deformation()); !st) return report("render", st.error());
+    if (Status st = posed_scene->posed_bounds(box_lo, box_hi); !st) return report("render", st.error());
+  }
   const double aspect = double(size->x) / double(size->y);
   if (!camera) {
-    camera = render::frame_box(scene_meshes->bbox_min_mm(), scene_meshes->bbox_max_mm(), aspect);
+    camera = render::frame_box(box_lo, box_hi, aspect);
   } else if (!a.value("--camera")) {
     const double fov = camera->fov_y_deg;
-    camera = render::frame_box(scene_meshes->bbox_min_mm(), scene_meshes->bbox_max_mm(), aspect);
+    camera = render::frame_box(box_lo, box_hi, aspect);
     camera->fov_y_deg = fov;
   }
   if (Status st = render::validate(*camera); !st) return report("render", st.error());
@@ -169,13 +191,20 @@ int cmd_render(int argc, char** argv) {
   auto renderer = render::Renderer::create(*ctx, {});
   if (!renderer) return report("render", renderer.error());
   render::Scene scene;
-  scene_meshes->fill(scene);
+  if (posed_scene) posed_scene->fill(*scene_meshes, scene);
+  else scene_meshes->fill(scene);
   scene.skin_opacity = float(opacity);
   scene.plane = plane;
   std::optional<UltrasoundFrame> frame;
   if (with_probe) {
     auto scanner = Scanner::create(*ctx, *body);
     if (!scanner) return report("render", scanner.error());
+    if (mapper) {
+      auto mapping = RigPointMapping::create(*ctx, posed->field());
+      if (!mapping) return report("render", mapping.error());
+      if (Status st = (*mapping)->set(*mapper); !st) return report("render", st.error());
+      scanner->set_mapping(std::shared_ptr<PointMapping>(std::move(*mapping)));
+    }
     auto f = scanner->scan(probe, at, {.read_envelope = false});
     if (!f) return report("render", f.error());
     frame = std::move(*f);
@@ -216,6 +245,13 @@ int cmd_render(int argc, char** argv) {
     }
     j["tissues"] = layers;
     j["skin_opacity"] = opacity;
+    if (posed) {
+      j["rig"] = posed->rig().name;
+      j["pose"] = posed->pose().name;
+      j["breath_phase"] = posed->breath().phase;
+      j["mapping"] = std::string(mapping_mode_name(rig_request->mapping));
+      j["posed_bbox_mm"] = {v3(box_lo), v3(box_hi)};
+    }
     j["gpu_ms"] = gpu_ms;
     if (frame) {
       j["probe"] = {{"type", to_string(probe.type)}, {"position_mm", v3(frame->frame.position_mm)},

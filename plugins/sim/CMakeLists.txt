@@ -7,7 +7,7 @@ if(NOT TARGET sonovox_render OR NOT SONOVOX_GLFW_FOUND OR NOT SONOVOX_IMGUI_FOUN
   message(STATUS "sonovox-sim: not built (needs sonovox_render, glfw3 and imgui via pkg-config)")
   return()
 endif()
-add_executable(sonovox-sim sim_main.cpp sim_app.cpp sim_window.cpp sim_replay.cpp)
+add_executable(sonovox-sim sim_main.cpp sim_app.cpp sim_window.cpp sim_replay.cpp sim_rig.cpp)
 # Debian's imgui.pc puts the backends under <include>/imgui/backends.
 target_include_directories(sonovox-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${SONOVOX_IMGUI_INCLUDE_DIRS}
                                                ${SONOVOX_IMGUI_INCLUDEDIR}/backends /usr/include/imgui/backends)

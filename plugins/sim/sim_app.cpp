@@ -16,6 +16,7 @@
 #include "imgui_impl_glfw.h"
 #include "imgui_impl_vulkan.h"
 #include "sim_replay.h"
+#include "sim_rig.h"
 #include "sim_window.h"
 #include "sonovox/render/body_scene.h"
 #include "sonovox/render/renderer.h"
@@ -57,10 +58,12 @@ struct ProbeControl {
   glm::dvec3 beam{-1, 0, 0};
   glm::dvec3 lateral{0, 0, 1};
   double push_mm = 0.0;
-  ProbePlacement placement(const LabelVolume& body) {
+  // On the skin: the rest skin, or the posed skin through the rig's mapper.
+  ProbePlacement placement(const LabelVolume& body, const SimRig* rig) {
     lateral = glm::normalize(lateral - beam * glm::dot(lateral, beam));
     ProbePlacement from{.position_mm = surface_mm - beam * 80.0, .beam = beam, .lateral = lateral};
-    if (auto s = snap_to_skin(body, from, 400.0)) surface_mm = s->position_mm;  // stays on the skin
+    auto s = rig ? rig->snap(from, 400.0) : snap_to_skin(body, from, 400.0);
+    if (s) surface_mm = s->position_mm;  // stays on the skin
     return {.position_mm = surface_mm + beam * push_mm, .beam = beam, .lateral = lateral};
   }
   glm::dvec3 elevation() const { return glm::normalize(glm::cross(lateral, beam)); }
@@ -76,7 +79,7 @@ const std::map<std::string, int> kGlfwKeys = {
     {"W", GLFW_KEY_W}, {"A", GLFW_KEY_A}, {"S", GLFW_KEY_S}, {"D", GLFW_KEY_D}, {"Q", GLFW_KEY_Q},
     {"E", GLFW_KEY_E}, {"R", GLFW_KEY_R}, {"F", GLFW_KEY_F}, {"T", GLFW_KEY_T}, {"G", GLFW_KEY_G},
     {"Z", GLFW_KEY_Z}, {"X", GLFW_KEY_X}, {"LEFT", GLFW_KEY_LEFT}, {"RIGHT", GLFW_KEY_RIGHT},
-    {"UP", GLFW_KEY_UP}, {"DOWN", GLFW_KEY_DOWN}, {"SHIFT", GLFW_KEY_LEFT_SHIFT}};
+    {"UP", GLFW_KEY_UP}, {"DOWN", GLFW_KEY_DOWN}, {"SHIFT", GLFW_KEY_LEFT_SHIFT}, {"CTRL", GLFW_KEY_LEFT_CONTROL}};
 
 double g_scroll = 0.0;
 bool g_breath_toggle = false;
@@ -92,9 +95,20 @@ void key_cb(GLFWwindow* w, int key, int sc, int action, int mods) {
 }  // namespace
 
 int run_sim(const SimOptions& o) {
-  if (!o.rig.empty()) {
-    return report(fail(ErrorCode::Unsupported, "--rig: posing and breathing in the simulator need the rig "
-                                               "(engine/rig is not wired into the simulator yet)"));
+  // The built-in phantom brings its own rig; other bodies are posed with --rig; "--rig none": no rig.
+  const std::string rig_spec = o.rig == "none"     ? ""
+                               : !o.rig.empty()    ? o.rig
+                               : o.body.rfind("phantom", 0) == 0 ? "phantom" : "";
+  SimRigOptions rig_options{.pose = o.pose, .breathing = o.breathing, .period_s = o.breath_period_s,
+                            .tissues = o.tissues};
+  if (!o.mapping.empty()) {
+    auto m = parse_mapping_mode(o.mapping);
+    if (!m) return report(m.error());
+    rig_options.mapping = *m;
+  }
+  if (rig_spec.empty() && (o.pose != "rest" || o.breathing || !o.mapping.empty())) {
+    return report(fail(ErrorCode::InvalidArgument, "--pose/--breathing/--mapping need --rig RIG for body '", o.body,
+                       "' (only the built-in phantom has a default rig)"));
   }
   std::vector<ReplayEvent> replay;
   if (!o.replay.empty()) {
@@ -150,6 +164,12 @@ int run_sim(const SimOptions& o) {
     if (!meshes) return report(meshes.error());
     auto scanner = Scanner::create(ctx, *body);
     if (!scanner) return report(scanner.error());
+    std::unique_ptr<SimRig> rig;
+    if (!rig_spec.empty()) {
+      auto r = SimRig::create(ctx, *body, *meshes, rig_spec, *scanner, rig_options);
+      if (!r) return report(r.error());
+      rig = std::move(*r);
+    }
     auto pool = gpu::CommandPool::create(ctx, false);
     auto fence = gpu::Fence::create(ctx, true);
     auto acquired = gpu::create_semaphore(ctx);
@@ -204,17 +224,20 @@ int run_sim(const SimOptions& o) {
     orbit.pitch_deg = 15;
     float skin_opacity = 0.35f;
     int plane_mode = 1;  // 0 none, 1 b-mode, 2 labels
-    bool breathing = false;
-    float breath_rate = 15.0f;
-    std::string status_line;
+    std::string status_line, scan_error;
     int probe_type = 0;
-    std::vector<double> frame_ms, scan_ms, render_ms;
+    std::vector<double> frame_ms, scan_ms, render_ms, rig_ms;
+    auto last_tick = std::chrono::steady_clock::now();
+    bool dragging_probe = false;
     std::vector<StageTime> last_stages;
     gpu::Buffer shot_buffer;
     Input in;
     size_t next_event = 0;
     bool quit = false;
-    double last_frame_ms = 0, last_scan_ms = 0, last_render_ms = 0;
+    double last_frame_ms = 0, last_scan_ms = 0, last_render_ms = 0, last_rig_ms = 0, last_place_ms = 0;
+    std::vector<double> place_ms;
+    std::map<std::string, std::vector<double>> stage_ms;
+    std::optional<UltrasoundFrame> last_frame;
 
     for (int frame = 0; !quit && !glfwWindowShouldClose(w.window); ++frame) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -230,6 +253,19 @@ int run_sim(const SimOptions& o) {
         else if (e.type == "button") in.buttons[e.button] = e.name == "down";
         else if (e.type == "scroll") in.scroll += e.y;
         else if (e.type == "screenshot") shots.push_back(e.name);
+        else if (e.type == "pose" || e.type == "mapping" || e.type == "breath_period") {
+          if (!rig) {
+            status_line = "replay line " + std::to_string(e.line) + ": '" + e.type + "' needs a rig";
+          } else if (e.type == "pose") {
+            if (Status st = rig->select_pose(e.name); !st) status_line = st.error().message;
+          } else if (e.type == "mapping") {
+            auto m = parse_mapping_mode(e.name);
+            if (m) (void)rig->set_mapping(*m);
+            else status_line = m.error().message;
+          } else {
+            rig->set_period(e.x);
+          }
+        }
         else if (e.type == "quit") quit = true;
       }
       if (o.frames > 0 && frame == o.frames - 1) {
@@ -246,16 +282,35 @@ int run_sim(const SimOptions& o) {
         }
       }
       if (g_breath_toggle || pressed_once.count("B")) {
-        breathing = !breathing;
         g_breath_toggle = false;
-        status_line = "breathing needs the rig (engine/rig not wired into the simulator yet)";
+        if (rig) rig->toggle_breathing();
+        else status_line = "breathing needs a rig: start with --rig RIG.gltf";
       }
       double cx = in.mx, cy = in.my;
-      bool rb = in.buttons[1], mb = in.buttons[2];
+      bool lb = in.buttons[0], rb = in.buttons[1], mb = in.buttons[2];
       if (replay.empty() && !io.WantCaptureMouse) {
         glfwGetCursorPos(w.window, &cx, &cy);
+        lb = glfwGetMouseButton(w.window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
         rb = glfwGetMouseButton(w.window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
         mb = glfwGetMouseButton(w.window, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
+      }
+      // CTRL + left drag on the 3D view: the probe slides to the skin point under the cursor (the first
+      // body point along the camera ray), keeping its orientation.
+      {
+        const uint32_t W = swapchain.extent.width, H = swapchain.extent.height;
+        const uint32_t view_w = W - std::min(W / 3, H / 2);
+        dragging_probe = lb && keys.count("CTRL") && cx >= 0 && cx < view_w && cy >= 0 && cy < H;
+        if (dragging_probe) {
+          const glm::mat4 inv = glm::inverse(render::view_projection(orbit.camera(), double(view_w) / double(H)));
+          const float ndc_x = float(2.0 * (cx + 0.5) / view_w - 1.0), ndc_y = float(2.0 * (cy + 0.5) / H - 1.0);
+          glm::vec4 a = inv * glm::vec4(ndc_x, ndc_y, 0.0f, 1.0f), b = inv * glm::vec4(ndc_x, ndc_y, 1.0f, 1.0f);
+          const glm::dvec3 near_pt = glm::dvec3(a) / double(a.w), far_pt = glm::dvec3(b) / double(b.w);
+          const glm::dvec3 dir = glm::normalize(far_pt - near_pt);
+          const glm::dvec3 side = std::abs(dir.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0);
+          const ProbePlacement ray{.position_mm = near_pt, .beam = dir, .lateral = glm::normalize(glm::cross(dir, side))};
+          auto hit = rig ? rig->snap(ray, 5000.0) : snap_to_skin(*body, ray, 5000.0);
+          if (hit) pc.surface_mm = hit->position_mm;
+        }
       }
       const double dx = cx - in.last_mx, dy = cy - in.last_my;
       in.last_mx = cx;
@@ -295,26 +350,43 @@ int run_sim(const SimOptions& o) {
         if (Status s = build_targets(); !s) return report(s.error());
       }
 
-      // Ultrasound frame of this placement.
+      // The posed, breathing body: breathing advances with time (1/30 s per frame under a replay, so a
+      // replay gives the same frames at any speed); a change re-poses and rebuilds the mapping.
       (void)fence->wait();
+      const auto now = std::chrono::steady_clock::now();
+      const double dt = replay.empty() ? std::chrono::duration<double>(now - last_tick).count() : 1.0 / 30.0;
+      last_tick = now;
+      const auto t_rig = std::chrono::steady_clock::now();
+      if (rig) rig->advance(dt);
+      // Ultrasound frame of this placement.
       const auto t1 = std::chrono::steady_clock::now();
-      const ProbePlacement at = pc.placement(*body);
+      const ProbePlacement at = pc.placement(*body, rig.get());
+      const auto t_placed = std::chrono::steady_clock::now();
       auto us = scanner->scan(probe, at, {.read_envelope = false});
-      if (!us) return report(us.error());
-      last_stages = us->stages;
-      (void)renderer->set_probe_shape(probe);
-      (void)renderer->set_image(render::ImageSlot::BMode, render::bmode_rgba(*us));
-      (void)renderer->set_image(render::ImageSlot::Labels, render::label_rgba(*us, body->tissues()));
+      if (us) {
+        scan_error.clear();
+        last_stages = us->stages;
+        last_frame = std::move(*us);
+        Status st = renderer->set_probe_shape(probe);
+        if (st) st = renderer->set_image(render::ImageSlot::BMode, render::bmode_rgba(*last_frame));
+        if (st) st = renderer->set_image(render::ImageSlot::Labels, render::label_rgba(*last_frame, body->tissues()));
+        if (!st) scan_error = "display: " + st.error().message;
+      } else {
+        scan_error = "scan: " + us.error().message;  // keeps showing the last good frame
+      }
       const auto t2 = std::chrono::steady_clock::now();
 
       // Layout: 3D view on the left, B-mode (top) and label slice (bottom) panels on the right.
       const uint32_t W = swapchain.extent.width, H = swapchain.extent.height;
       const uint32_t pw = std::min(W / 3, H / 2);
       render::Scene scene;
-      meshes->fill(scene);
+      if (rig) rig->fill(*meshes, scene);
+      else meshes->fill(scene);
       scene.skin_opacity = skin_opacity;
-      scene.probe = us->frame;
-      scene.fan = us->fan;
+      if (last_frame) {
+        scene.probe = last_frame->frame;
+        scene.fan = last_frame->fan;
+      }
       scene.plane = plane_mode == 0 ? render::PlaneContent::None
                     : plane_mode == 1 ? render::PlaneContent::BMode : render::PlaneContent::Labels;
       scene.view3d = {0, 0, W - pw, H};
@@ -329,6 +401,13 @@ int run_sim(const SimOptions& o) {
       ImGui::SetNextWindowSize(ImVec2(300, float(H) - 16), ImGuiCond_Once);
       ImGui::Begin("sonovox");
       ImGui::Text("frame %.1f ms  scan %.1f ms  render %.1f ms", last_frame_ms, last_scan_ms, last_render_ms);
+      ImGui::Text("pose+map %.1f ms  probe on skin %.1f ms", last_rig_ms, last_place_ms);
+      if (!scan_error.empty() || (rig && !rig->error().empty())) {
+        const std::string msg = scan_error.empty() ? rig->error() : scan_error;
+        ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.4f, 0.35f, 1.0f));
+        ImGui::TextWrapped("%s", msg.c_str());
+        ImGui::PopStyleColor();
+      }
       if (ImGui::CollapsingHeader("GPU ms per stage")) {
         for (const StageTime& s : last_stages) ImGui::Text("%-12s %6.2f", s.stage.c_str(), s.gpu_ms);
       }
@@ -358,16 +437,15 @@ int run_sim(const SimOptions& o) {
       if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) {
         ImGui::SliderFloat("skin opacity", &skin_opacity, 0, 1);
         ImGui::Combo("plane", &plane_mode, "none\0b-mode\0labels\0");
-        ImGui::TextWrapped("right drag orbit, middle drag pan, wheel zoom");
+        ImGui::TextWrapped("right drag orbit, middle drag pan, wheel zoom, CTRL + left drag slides the probe");
         if (ImGui::TreeNode("tissue layers")) {
           for (auto& l : meshes->layers()) ImGui::Checkbox(l.name.c_str(), &l.visible);
           ImGui::TreePop();
         }
       }
-      if (ImGui::CollapsingHeader("Body")) {
-        ImGui::Checkbox("breathing (B)", &breathing);
-        ImGui::SliderFloat("breaths/min", &breath_rate, 6, 30);
-        ImGui::TextWrapped("poses, per-joint rotation, breathing and mapping modes need the rig (not wired yet)");
+      if (ImGui::CollapsingHeader("Body", ImGuiTreeNodeFlags_DefaultOpen)) {
+        if (rig) rig->draw_ui();
+        else ImGui::TextWrapped("no rig: start with --rig RIG.gltf to pose the body and breathe (B)");
       }
       if (!status_line.empty()) ImGui::TextWrapped("%s", status_line.c_str());
       ImGui::End();
@@ -380,6 +458,9 @@ int run_sim(const SimOptions& o) {
       vkResetCommandBuffer(cmd, 0);
       VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
       vkBeginCommandBuffer(cmd, &bi);
+      if (rig) {
+        if (Status s = rig->record_skin(cmd); !s) return report(s.error());
+      }
       if (Status s = renderer->record(cmd, target, index, scene, orbit.camera()); !s) return report(s.error());
       VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
       rp.renderPass = ui_pass->handle();
@@ -443,13 +524,18 @@ int run_sim(const SimOptions& o) {
       }
       (void)fence->wait();
       const auto t3 = std::chrono::steady_clock::now();
+      last_rig_ms = std::chrono::duration<double, std::milli>(t1 - t_rig).count();
       last_scan_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+      last_place_ms = std::chrono::duration<double, std::milli>(t_placed - t1).count();
       last_render_ms = std::chrono::duration<double, std::milli>(t3 - t2).count();
       last_frame_ms = std::chrono::duration<double, std::milli>(t3 - t0).count();
       if (frame >= 3) {
         frame_ms.push_back(last_frame_ms);
         scan_ms.push_back(last_scan_ms);
         render_ms.push_back(last_render_ms);
+        rig_ms.push_back(last_rig_ms);
+        place_ms.push_back(last_place_ms);
+        for (const StageTime& st : last_stages) stage_ms[st.stage].push_back(st.gpu_ms);
       }
     }
     vkDeviceWaitIdle(w.device);
@@ -466,6 +552,15 @@ int run_sim(const SimOptions& o) {
       j["fps"] = 1000.0 / std::max(median(frame_ms), 1e-9);
       j["median_scan_ms"] = median(scan_ms);
       j["median_render_present_ms"] = median(render_ms);
+      j["median_pose_map_ms"] = median(rig_ms);
+      j["median_probe_place_ms"] = median(place_ms);  // part of median_scan_ms
+      for (const auto& [stage, v] : stage_ms) j["median_gpu_ms"][stage] = median(v);
+      if (rig) {
+        j["rig"] = rig->posed().rig().name;
+        j["pose"] = rig->pose().name;
+        j["breathing"] = rig->breathing();
+        j["mapping"] = std::string(mapping_mode_name(rig->mapping_mode()));
+      }
       std::cout << j.dump(2) << "\n";
     }
     if (validation && ctx.validation_message_count() > 0) {

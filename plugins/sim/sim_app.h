@@ -6,7 +6,11 @@ namespace sonovox::sim {
 
 struct SimOptions {
   std::string body = "phantom";
-  std::string rig;              // not wired yet: refused
+  std::string rig;              // rig spec (path or built-in name; "none"); empty: "phantom" for the phantom, else none
+  std::string pose = "rest";    // initial pose preset or pose file
+  std::string mapping;          // initial mapping mode (sphere|hull|inverse; empty: inverse)
+  bool breathing = false;       // start breathing
+  double breath_period_s = 0;   // 0: the rig's period
   std::string replay;           // input replay file (sim_replay.h)
   std::string screenshot;       // PNG written after the last frame (with --frames)
   int frames = 0;               // 0: run until the window closes

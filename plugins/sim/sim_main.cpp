@@ -1,4 +1,4 @@
-// sonovox-sim [BODY] [--rig R] [--replay input.txt] [--screenshot out.png --frames N] [--size W,H]
+// sonovox-sim [BODY] [--rig R] [--pose P] [--mapping M] [--breathing] [--breath-period S] [--replay input.txt] [--screenshot out.png --frames N] [--size W,H]
 //             [--msaa 1|4] [--skin-triangles N] [--no-tissues] [--bench]
 // (`sonovox sim ...` runs this program.)
 #include <cstdlib>
@@ -23,6 +23,10 @@ int sim_main(int argc, char** argv) {
     std::string v;
     bool ok = true;
     if (a == "--rig") ok = value(o.rig);
+    else if (a == "--pose") ok = value(o.pose);
+    else if (a == "--mapping") ok = value(o.mapping);
+    else if (a == "--breathing") o.breathing = true;
+    else if (a == "--breath-period") { ok = value(v) && (o.breath_period_s = std::atof(v.c_str())) > 0; }
     else if (a == "--replay") ok = value(o.replay);
     else if (a == "--screenshot") ok = value(o.screenshot);
     else if (a == "--frames") { ok = value(v) && (o.frames = std::atoi(v.c_str())) > 0; }
@@ -33,7 +37,8 @@ int sim_main(int argc, char** argv) {
     else if (a == "--no-tissues") o.tissues = false;
     else if (a == "--bench") o.bench = true;
     else if (a == "--help" || a == "-h") {
-      std::cout << "usage: sonovox sim [BODY] [--rig R] [--replay input.txt] [--screenshot out.png --frames N] "
+      std::cout << "usage: sonovox sim [BODY] [--rig R] [--pose P] [--mapping sphere|hull|inverse] [--breathing] "
+                   "[--breath-period S] [--replay input.txt] [--screenshot out.png --frames N] "
                    "[--size W,H] [--msaa 1|2|4] [--skin-triangles N] [--no-tissues] [--bench]\n";
       return 0;
     } else if (a.rfind("--", 0) == 0) {

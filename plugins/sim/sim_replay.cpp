@@ -10,7 +10,7 @@ namespace sonovox::sim {
 
 Result<std::vector<ReplayEvent>> parse_replay(const std::string& text, const std::string& origin) {
   static const std::set<std::string> kKeys = {"W", "A", "S", "D", "Q", "E", "R", "F", "T", "G", "Z", "X", "B",
-                                              "LEFT", "RIGHT", "UP", "DOWN", "SHIFT"};
+                                              "LEFT", "RIGHT", "UP", "DOWN", "SHIFT", "CTRL"};
   std::vector<ReplayEvent> out;
   std::istringstream in(text);
   std::string line;
@@ -39,8 +39,12 @@ Result<std::vector<ReplayEvent>> parse_replay(const std::string& text, const std
       ok = bool(ls >> e.button >> e.name) && e.button >= 0 && e.button <= 2 && (e.name == "down" || e.name == "up");
     } else if (e.type == "scroll") {
       ok = bool(ls >> e.y);
-    } else if (e.type == "screenshot") {
+    } else if (e.type == "screenshot" || e.type == "pose") {
       ok = bool(ls >> e.name);
+    } else if (e.type == "mapping") {
+      ok = bool(ls >> e.name) && (e.name == "sphere" || e.name == "hull" || e.name == "inverse");
+    } else if (e.type == "breath_period") {
+      ok = bool(ls >> e.x) && e.x > 0;
     } else if (e.type != "quit") {
       return fail(ErrorCode::InvalidArgument, origin, ":", n, ": unknown event '", e.type, "'");
     }

@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   {
     auto ph = make_phantom({64.0, 0});
     if (!ph.ok()) return 1;
+    fs::create_directories(out / "fuzz_vdb");
     must(write_vdb(*ph, (out / "fuzz_vdb/phantom64.vdb").string()));
     SliceStackGeometry g{4, 3, 2, 2.0, {0, 0, 0}};
     auto v = LabelVolume::from_slices(g, [](int k, uint8_t* o) {
@@ -111,6 +112,7 @@ int main(int argc, char** argv) {
   {
     auto rig = load_rig_spec("phantom");
     if (!rig.ok()) return 1;
+    fs::create_directories(out / "fuzz_gltf");
     must(save_rig(*rig, (out / "fuzz_gltf/phantom.gltf").string()));
     must(save_rig(*rig, (out / "fuzz_gltf/phantom.glb").string()));
     Rig bare = *rig;
@@ -135,14 +137,16 @@ int main(int argc, char** argv) {
       "--probe phased --at 100,20,1300 --beam -1,0.1,0 --lateral 0,0,1 --depth-mm 160 --out x.png --json");
 
   // C ABI programs: load phantom:32 -> simulator -> scan; with the rig, pose and breath; slices.
-  put(out / "fuzz_capi/scan.bin", std::string("\x00\x00\x00" "\x06\x00\x00" "\x0a\x00\x00\x08\x30\x10\x10\x06",
-                                              16) + std::string(40, '\x01'));
-  put(out / "fuzz_capi/rig.bin", std::string("\x00\x00\x00" "\x04\x00" "\x06\x00\x01" "\x08\x00" "\x09\x00\x40\x00"
-                                             "\x0a\x01\x00\x10\x20\x10\x10",
-                                             22) + std::string(40, '\x02'));
-  put(out / "fuzz_capi/slice.bin", std::string("\x00\x01\x00" "\x06\x01\x00" "\x0c\x00\x20\x20\x00\x40\x00\x10"
-                                               "\x0d\x03" "\x02\x01\x01\x01",
-                                               20));
+  auto bytes = [](std::initializer_list<int> v, size_t pad, char fill) {
+    std::string s;
+    for (int x : v) s += char(x);
+    return s + std::string(pad, fill);
+  };
+  // op 0 load body (slot, spec), 6 simulator, 10 scan (type, mode bits, lines, samples, image...), 8 pose,
+  // 9 breath, 4 rig, 12 slice, 13 stages, 2 info.
+  put(out / "fuzz_capi/scan.bin", bytes({0, 0, 0, 6, 0, 0, 10, 0, 0, 8, 48, 16, 16, 6}, 40, 1));
+  put(out / "fuzz_capi/rig.bin", bytes({0, 0, 0, 4, 0, 6, 0, 1, 8, 0, 9, 0, 64, 0, 10, 1, 0, 16, 32, 16, 16}, 40, 2));
+  put(out / "fuzz_capi/slice.bin", bytes({0, 1, 0, 6, 1, 0, 12, 0, 32, 32, 0, 64, 0, 16, 13, 3, 2, 1, 1, 1}, 0, 0));
   std::printf("fuzz_seeds: wrote %s\n", out.c_str());
   return 0;
 }

@@ -7,6 +7,9 @@
 #include "render/renderer_internal.h"
 #include "sonovox/render/camera.h"
 #include "sonovox/render/mesh.h"
+#include "sonovox/render/posed_scene.h"
+#include "sonovox/rig/posed_body.h"
+#include "sonovox/volume/phantom.h"
 
 using namespace sonovox;
 using namespace sonovox::render;
@@ -123,4 +126,47 @@ TEST_CASE("the imaging plane's model matrix puts each pixel centre where the fan
   const glm::vec4 fit = internal::panel_fit(512, 256, 200, 200);
   CHECK(fit.x == Approx(1.0));
   CHECK(fit.y == Approx(0.5));
+}
+
+TEST_CASE("display vertices take the influences of the nearest rest-skin vertex", "[cpu][rig]") {
+  SkinnedMesh src;
+  // A line of vertices 10 mm apart along x, vertex i influenced by joint i (two joints blended at odd i).
+  for (int i = 0; i < 50; ++i) {
+    src.mesh.positions_mm.emplace_back(10.0f * float(i), 3.0f, -7.0f);
+    src.mesh.normals.emplace_back(0, 0, 1);
+    src.influences.joints.emplace_back(uint16_t(i), uint16_t(i % 2 ? i + 1 : 0), 0, 0);
+    src.influences.weights.emplace_back(i % 2 ? 0.6f : 1.0f, i % 2 ? 0.4f : 0.0f, 0, 0);
+  }
+  // Queries near a vertex (within 4.9 mm, across cell borders), and one far away from all.
+  std::vector<glm::vec3> q = {{0.1f, 3, -7}, {104.9f, 3, -7}, {95.1f, 4, -6}, {247, 1, -9}, {-300, 3, -7}};
+  const SkinInfluences got = internal::nearest_vertex_influences(src, q);
+  REQUIRE(got.size() == q.size());
+  CHECK(got.joints[0].x == 0);
+  CHECK(got.joints[1].x == 10);  // 104.9 is nearer 100 than 110
+  CHECK(got.joints[2].x == 10);
+  CHECK(got.joints[3].x == 25);
+  CHECK(got.joints[3].y == 26);
+  CHECK(got.weights[3].x == Approx(0.6f));
+  CHECK(got.joints[4].x == 0);   // far outside: still the nearest (vertex 0)
+}
+
+TEST_CASE("tissue vertices take the ownership field's weights; air points a neighbour's or the root's", "[cpu][rig]") {
+  const LabelVolume body = make_phantom({.voxel_mm = 4.0}).value();
+  const Rig rig = load_rig_spec("phantom").value();
+  const OwnershipField field = OwnershipField::build(body, rig.skeleton).value();
+  const int hand = rig.skeleton.find("hand.L"), elbow = rig.skeleton.find("forearm.L");
+  REQUIRE(hand >= 0);
+  REQUIRE(elbow >= 0);
+  // Mid-forearm: inside the body, owned by the forearm.
+  const glm::vec3 palm(0.5 * (rig.skeleton.rest_position_mm(hand) + rig.skeleton.rest_position_mm(elbow)));
+  const std::vector<glm::vec3> pts = {palm, glm::vec3(5000, 5000, 5000)};
+  const SkinInfluences got = internal::field_influences(field, pts);
+  const JointWeights expect = field.weights_at(glm::dvec3(palm));
+  REQUIRE(expect.count > 0);
+  CHECK(got.joints[0].x == expect.joints[0]);
+  CHECK(got.weights[0].x == Approx(expect.weights[0]));
+  float sum = got.weights[0].x + got.weights[0].y + got.weights[0].z + got.weights[0].w;
+  CHECK(sum == Approx(1.0f).margin(1e-4));
+  CHECK(got.joints[1].x == 0);  // far outside the body: the root, weight 1
+  CHECK(got.weights[1].x == 1.0f);
 }

@@ -1,4 +1,5 @@
-// Golden images of the headless 3D view on the built-in phantom (2 mm), and properties of the scene.
+// Golden images of the headless 3D view on the built-in phantom (2 mm): rest pose, posed (its own rig), the
+// probe with its fan; and properties of the scene.
 //
 // Goldens (tests/render/golden/*.png, 256 x 192) are regenerated with
 //   SONOVOX_UPDATE_GOLDEN=1 build-render/tests/render/test_render "golden*"
@@ -9,6 +10,9 @@
 #include "gpu_test_util.h"
 #include "render_test_util.h"
 #include "sonovox/render/body_scene.h"
+#include "sonovox/render/posed_scene.h"
+#include "sonovox/rig/mapping.h"
+#include "sonovox/rig/posed_body.h"
 #include "sonovox/volume/phantom.h"
 
 using namespace sonovox;
@@ -59,11 +63,58 @@ TEST_CASE("golden: the phantom's rest pose, opaque skin, from the front", "[vulk
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(f.ctx);
 }
 
-TEST_CASE("golden: a posed body", "[vulkan][golden]") {
-  // The rig's posed skin (GpuSkinner::posed_vertices(), SkinVertexGpu) draws through Scene::skin as it is;
-  // the CLI and this test are not wired to the rig yet.
-  SKIP("needs the rig: engine/rig's GpuSkinner + PosedBody are not wired into engine/render yet "
-       "(sonovox render --rig/--pose refuse with exit 5)");
+TEST_CASE("golden: a posed body (arms raised 90) with the probe on the abdomen and its fan", "[vulkan][golden][rig]") {
+  Fixture f;
+  auto meshes = SVX_REQUIRE_OK(render::BodyScene::create(f.ctx, f.body, {.tissues = false, .skin_triangle_budget = 60'000}));
+  PosedBody posed = SVX_REQUIRE_OK(PosedBody::create(f.body, SVX_REQUIRE_OK(load_rig_spec("phantom"))));
+  const Pose arms = SVX_REQUIRE_OK(load_pose_spec("arms_raised_90"));
+  SVX_REQUIRE_OK(posed.set_pose(arms));
+  auto posed_scene = SVX_REQUIRE_OK(render::PosedScene::create(f.ctx, meshes, posed));
+  SVX_REQUIRE_OK(posed_scene.update(f.ctx, posed.deformation()));
+  glm::dvec3 lo, hi;
+  SVX_REQUIRE_OK(posed_scene.posed_bounds(lo, hi));
+  // The arms stand out sideways: the posed skin is much wider (y) than the rest skin, no taller.
+  const double rest_width = meshes.bbox_max_mm().y - meshes.bbox_min_mm().y;
+  CHECK(hi.y - lo.y > 1.5 * rest_width);
+
+  // The probe on the posed abdomen; the fan scanned through the rig's mapping.
+  const RestMapper mapper = SVX_REQUIRE_OK(posed.mapper(MappingMode::Inverse));
+  const ProbePlacement at = SVX_REQUIRE_OK(snap_to_posed_skin(mapper, f.body, kAbdomen));
+  auto mapping = SVX_REQUIRE_OK(RigPointMapping::create(f.ctx, posed.field()));
+  SVX_REQUIRE_OK(mapping->set(mapper));
+  auto scanner = SVX_REQUIRE_OK(Scanner::create(f.ctx, f.body));
+  scanner.set_mapping(std::shared_ptr<PointMapping>(std::move(mapping)));
+  ProbeDesc probe = probe_preset(ProbeType::Convex);
+  probe.lines = 128;
+  probe.samples = 512;
+  probe.image_width = probe.image_height = 256;
+  const UltrasoundFrame frame = SVX_REQUIRE_OK(scanner.scan(probe, at, {.read_envelope = false}));
+  SVX_REQUIRE_OK(f.renderer.set_probe_shape(probe));
+  SVX_REQUIRE_OK(f.renderer.set_image(render::ImageSlot::BMode, render::bmode_rgba(frame)));
+
+  render::Scene scene;
+  posed_scene.fill(meshes, scene);
+  scene.skin_opacity = 0.35f;
+  scene.probe = frame.frame;
+  scene.fan = frame.fan;
+  // From the front-right, high enough to see the arms and the sagittal fan.
+  render::Camera cam = render::frame_box(lo, hi, double(kW) / kH);
+  const glm::dvec3 view = cam.eye_mm - cam.target_mm;
+  cam.eye_mm = cam.target_mm + glm::length(view) * glm::dvec3(0.6, -0.75, 0.2);
+  const render::RgbImage posed_img = SVX_REQUIRE_OK(f.target.render(f.ctx, f.renderer, scene, cam));
+  check_golden("posed_arms_raised_probe", posed_img);
+
+  // The rest pose from the same camera differs over a sizeable area (the arms moved).
+  meshes.fill(scene);
+  const render::RgbImage rest_img = SVX_REQUIRE_OK(f.target.render(f.ctx, f.renderer, scene, cam));
+  CHECK(differing_pixels(posed_img, rest_img, 24) > kW * kH / 40);
+  // The rest pose through the skinner (an identity deformation) draws what the rest mesh draws.
+  SVX_REQUIRE_OK(posed.set_pose(Pose{}));
+  SVX_REQUIRE_OK(posed_scene.update(f.ctx, posed.deformation()));
+  posed_scene.fill(meshes, scene);
+  const render::RgbImage skinned_rest = SVX_REQUIRE_OK(f.target.render(f.ctx, f.renderer, scene, cam));
+  CHECK(differing_pixels(skinned_rest, rest_img, 24) < kW * kH / 500);
+  SVX_REQUIRE_NO_VALIDATION_MESSAGES(f.ctx);
 }
 
 TEST_CASE("golden: the probe on the abdomen with its B-mode fan, see-through skin", "[vulkan][golden]") {

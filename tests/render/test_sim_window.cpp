@@ -1,5 +1,7 @@
 // The simulator window under Xvfb, driven by a replay file: screenshots before and after a scripted probe
-// slide + fan show the B-mode panel with a fan image in it, and the image changes when the probe moves.
+// slide + fan show the B-mode panel with a fan image in it, and the image changes when the probe moves;
+// a second replay switches breathing on (B), then a pose preset and the mapping mode, and the B-mode
+// panel changes with the breath and with the pose. Validation is on: any message fails (exit 8).
 #include <cstdlib>
 #include <fstream>
 
@@ -54,4 +56,69 @@ TEST_CASE("sonovox sim under Xvfb: the B-mode fan is shown and changes when the 
   CHECK(lit_before > total / 5);  // the fan fills a good part of its panel
   CHECK(lit_after > total / 5);
   CHECK(changed > total / 20);    // and the image changed with the probe
+}
+
+namespace {
+
+struct PanelDiff {
+  size_t lit_a = 0, lit_b = 0, changed = 0, total = 0;
+};
+// The B-mode panel (right min(W/3, H/2) pixels, top half: sim_app.cpp's layout) of two 640 x 400 shots.
+PanelDiff bmode_panel_diff(const render::RgbImage& a, const render::RgbImage& b) {
+  PanelDiff d;
+  const uint32_t pw = std::min(640u / 3, 400u / 2), x0 = 640 - pw;
+  for (uint32_t y = 0; y < 200; ++y) {
+    for (uint32_t x = x0; x < 640; ++x) {
+      const size_t i = 3 * (size_t(y) * 640 + x);
+      d.lit_a += a.rgb[i] > 20;
+      d.lit_b += b.rgb[i] > 20;
+      d.changed += std::abs(int(a.rgb[i]) - int(b.rgb[i])) > 24;
+      ++d.total;
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("sonovox sim under Xvfb: breathing and a pose preset change the B-mode image", "[vulkan][window][rig]") {
+  if (run_command("command -v xvfb-run >/dev/null 2>&1").exit_code != 0) {
+    if (in_ci()) FAIL("CI=true but xvfb-run is missing (scripts/setup installs xvfb)");
+    SKIP("xvfb-run not installed (apt-get install xvfb): skipping the window test");
+  }
+  ScratchDir dir("render_sim_window_rig");
+  const std::string replay = dir.file("replay.txt");
+  {
+    // Breathing period 0.4 s at 1/30 s per replayed frame: 6 frames after B is half a cycle (full breath).
+    std::ofstream f(replay);
+    f << "2 screenshot " << dir.file("rest.png") << "\n"
+         "3 breath_period 0.4\n3 key B\n"
+         "9 screenshot " << dir.file("inhaled.png") << "\n"
+         "10 key B\n10 pose torso_twist_30\n"
+         "14 screenshot " << dir.file("twisted.png") << "\n"
+         "15 mapping sphere\n"
+         "18 screenshot " << dir.file("sphere.png") << "\n19 quit\n";
+  }
+  const std::string cmd = "SONOVOX_VALIDATION=1 xvfb-run -a -s '-screen 0 1024x768x24' " + cli() +
+                          " sim phantom --no-tissues --size 640,400 --msaa 1 --replay " + replay + " 2>&1";
+  const CommandResult r = run_command(cmd);
+  INFO(cmd << "\n" << r.out);
+  REQUIRE(r.exit_code == 0);  // exit 8 would mean validation messages
+  render::RgbImage rest, inhaled, twisted, sphere;
+  REQUIRE(read_png_rgb(dir.file("rest.png"), rest));
+  REQUIRE(read_png_rgb(dir.file("inhaled.png"), inhaled));
+  REQUIRE(read_png_rgb(dir.file("twisted.png"), twisted));
+  REQUIRE(read_png_rgb(dir.file("sphere.png"), sphere));
+  const PanelDiff breath = bmode_panel_diff(rest, inhaled), pose = bmode_panel_diff(inhaled, twisted);
+  const PanelDiff mapping = bmode_panel_diff(twisted, sphere);
+  INFO("panel " << breath.total << " px: lit " << breath.lit_a << " / " << breath.lit_b << " / " << pose.lit_b
+                << "; changed by the breath " << breath.changed << ", by the pose " << pose.changed
+                << ", by the mapping " << mapping.changed);
+  CHECK(breath.lit_a > breath.total / 5);  // a fan image in every shot
+  CHECK(breath.lit_b > breath.total / 5);
+  CHECK(pose.lit_b > pose.total / 5);
+  CHECK(mapping.lit_b > mapping.total / 5);
+  CHECK(breath.changed > breath.total / 40);  // organs slid under the probe
+  CHECK(pose.changed > pose.total / 20);      // the trunk turned under the probe
+  CHECK(r.out.find("validation") == std::string::npos);
 }

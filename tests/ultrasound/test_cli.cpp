@@ -53,7 +53,10 @@ TEST_CASE("sonovox scan refuses bad input with the reason, a non-zero exit and n
       {"phantom:4 --probe convex --at nan,0,0 --beam -1,0,0 --lateral 0,0,1" + out, "--at"},
       {"phantom:4 --probe convex --at 0,0,0 --beam 0,0,0 --lateral 0,0,1" + out, "beam"},
       {"phantom:4 --probe convex --at 250,-70,1150 --beam 0,0,1 --lateral 0,0,1" + out, "parallel"},
-      {"phantom:4 --probe convex --pose p.json" + kPlace + out, "rig"},
+      {"phantom:4 --probe convex --mapping nearest" + kPlace + out, "unknown mapping 'nearest'"},
+      {"phantom:4 --probe convex --rig missing-rig.gltf --pose rest" + kPlace + out, "missing-rig.gltf"},
+      {"phantom:4 --probe convex --pose no_such_pose" + kPlace + out, "no_such_pose"},
+      {"phantom:4 --probe convex --breath nan" + kPlace + out, "--breath"},
       {"phantom:4 --probe convex --at 5000,0,0 --beam 1,0,0 --lateral 0,0,1 --snap-to-skin" + out, "skin"},
   };
   for (const Case& c : cases) {

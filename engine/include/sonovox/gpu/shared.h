@@ -138,6 +138,8 @@ SVX_STD430_MEMBER(RigBreathGpu, chest, 48);
 static_assert(sizeof(RigBreathGpu) == sizeof(RigSkinPush::breath_params), "RigSkinPush carries one RigBreathGpu");
 // rig: mapping
 SVX_STD430_STRUCT(RigMapParams, 128, 16);
+SVX_STD430_STRUCT(RigMapPush, 32, 4);
+SVX_STD430_MEMBER(RigMapPush, point_count, 16);
 SVX_STD430_MEMBER(RigMapParams, counts, 16);
 SVX_STD430_MEMBER(RigMapParams, counts_colliders, 32);
 SVX_STD430_MEMBER(RigMapParams, accept, 48);

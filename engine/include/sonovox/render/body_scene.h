@@ -31,6 +31,7 @@ struct BodyLayer {
   glm::vec3 color{0.8f};
   bool visible = true;
   GpuMesh mesh;
+  SurfaceMesh rest;  // the decimated rest-pose mesh `mesh` was uploaded from (PosedScene skins it)
 };
 
 // Whether a tissue layer is shown by default under a see-through skin: the body wall and fillers (skin,

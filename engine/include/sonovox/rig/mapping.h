@@ -61,12 +61,18 @@ struct InverseOptions {
   double accept_voxels = 0.25;     // |F(q) - p| must be below this many field voxels
 };
 
+// What a mapper gathers from the rest-pose ownership field once (per-joint reach, bone spheres): pass it
+// back to create() for the next pose of the same field and skip that pass (RestMapper::rest_data()).
+struct MappingRestData;
+
 // The CPU reference of every mapping method for one deformation.
 class RestMapper {
  public:
   // `skin` (rest skin mesh with influences) is needed by MappingMode::Hull only.
   static Result<RestMapper> create(const OwnershipField& field, const Deformation& deformation, MappingMode mode,
-                                   const SkinnedMesh* skin = nullptr, const InverseOptions& options = {});
+                                   const SkinnedMesh* skin = nullptr, const InverseOptions& options = {},
+                                   std::shared_ptr<const MappingRestData> rest = nullptr);
+  std::shared_ptr<const MappingRestData> rest_data() const;
   RestMapper(RestMapper&&) noexcept;
   RestMapper& operator=(RestMapper&&) noexcept;
   ~RestMapper();
