@@ -52,6 +52,10 @@ vec3 forward(vec3 q, out int owner) {
   return xform(blended(j, w), b);
 }
 
+bool is_relative(int a, int b) {
+  return svx_rig_joints[a].info.x == uint(b) || svx_rig_joints[b].info.x == uint(a);
+}
+
 float segment_distance(vec3 a, vec3 b, vec3 p) {
   vec3 ab = b - a;
   float len2 = dot(ab, ab);
@@ -154,7 +158,8 @@ vec4 map_inverse(vec3 p, inout int hint) {
   for (uint c = 0u; c < n; ++c) {
     int jc = cand[c];
     vec3 q0 = xform(svx_rig_joints[jc].inverse_skinning, p);
-    if (owner_at(q0) < 0) continue;
+    int o0 = owner_at(q0);
+    if (o0 < 0 || !(o0 == jc || is_relative(o0, jc))) continue;
     vec3 q = fixed_point(jc, p, q0);
     int owner;
     float res = length(forward(q, owner) - p);

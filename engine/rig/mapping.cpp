@@ -13,6 +13,10 @@ namespace sonovox {
 namespace rig_map_internal {
 namespace {
 
+bool is_relative(const Skeleton& s, int a, int b) {
+  return s.joints[size_t(a)].parent == b || s.joints[size_t(b)].parent == a;
+}
+
 glm::dmat4 blended_matrix(const Deformation& d, const JointWeights& w) {
   glm::dmat4 a(0.0);
   for (int i = 0; i < w.count; ++i) a += double(w.weights[size_t(i)]) * d.skinning[w.joints[size_t(i)]];
@@ -127,7 +131,9 @@ InverseResult invert_point(const OwnershipField& field, const Deformation& defor
   best.residual_mm = std::numeric_limits<double>::infinity();
   for (const Candidate& c : cands) {
     const glm::dvec3 q0 = glm::dvec3(joints[size_t(c.joint)].inverse * glm::dvec4(p_mm, 1.0));
-    if (field.owner_at_world(q0) < 0) continue;
+    // The candidate can only be the answer where it has influence: its own voxels or a neighbour's.
+    const int o0 = field.owner_at_world(q0);
+    if (o0 < 0 || !(o0 == c.joint || is_relative(field.skeleton(), o0, c.joint))) continue;
     const glm::dvec3 q = fixed_point(field, deformation, c.joint, p_mm, q0, options.iterations);
     int owner = -1;
     const double res = glm::length(forward_point(field, deformation, q, &owner) - p_mm);

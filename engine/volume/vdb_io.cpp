@@ -42,6 +42,19 @@ class LayoutReader {
     in_.read(reinterpret_cast<char*>(&v), sizeof v);
     return bool(in_);
   }
+  // Reads a u32-length-prefixed string of at most `max` bytes (longer ones are skipped and left empty).
+  bool read_string(std::string& out, uint32_t max, uint64_t& bad_len) {
+    uint32_t n = 0;
+    if (!read(n)) return false;
+    if (uint64_t(n) > size_ - pos()) {
+      bad_len = n;
+      return false;
+    }
+    if (n > max) return seek(pos() + n);
+    out.resize(n);
+    if (n) in_.read(out.data(), n);
+    return bool(in_);
+  }
   // Skips a u32-length-prefixed block; false when the length runs past the end of the file.
   bool skip_sized(uint64_t& bad_len) {
     uint32_t n = 0;
@@ -57,6 +70,17 @@ class LayoutReader {
   std::ifstream in_;
   uint64_t size_;
 };
+
+// Value sizes of OpenVDB's registered fixed-size metadata types (openvdb/Metadata.h); -1 for the others.
+int fixed_metadata_size(const std::string& type) {
+  static const std::pair<const char*, int> kSizes[] = {
+      {"bool", 1},    {"int32", 4},  {"int64", 8},  {"float", 4},  {"double", 8}, {"vec2i", 8},
+      {"vec2s", 8},   {"vec2d", 16}, {"vec3i", 12}, {"vec3s", 12}, {"vec3d", 24}, {"vec4i", 16},
+      {"vec4s", 16},  {"vec4d", 32}, {"mat4s", 64}, {"mat4d", 128}};
+  for (const auto& [name, bytes] : kSizes)
+    if (type == name) return bytes;
+  return -1;
+}
 
 Status check_vdb_layout(const std::string& path, uint64_t size) {
   LayoutReader r(path, size);
@@ -88,11 +112,23 @@ Status check_vdb_layout(const std::string& path, uint64_t size) {
     // Each entry takes at least 12 bytes (three lengths).
     if (uint64_t(count) * 12 > size - r.pos()) return broken(what, at, uint64_t(count) * 12);
     for (uint32_t i = 0; i < count; ++i) {
-      for (int part = 0; part < 3; ++part) {
-        const uint64_t p = r.pos();
-        uint64_t len = 0;
-        if (!r.skip_sized(len)) return broken(what, p, len);
+      const uint64_t p = r.pos();
+      uint64_t len = 0;
+      if (!r.skip_sized(len)) return broken(what, p, len);  // the name
+      std::string type;
+      const uint64_t tp = r.pos();
+      if (!r.read_string(type, 64, len)) return broken(what, tp, len);
+      const uint64_t vp = r.pos();
+      uint32_t value_size = 0;
+      if (!r.read(value_size)) return broken(what, vp);
+      // OpenVDB reads a registered fixed-size type's own size, not the size written before it: a mismatch
+      // would desynchronise the rest of the stream (and the lengths read next).
+      if (const int want = fixed_metadata_size(type); want >= 0 && value_size != uint32_t(want)) {
+        return fail(ErrorCode::InvalidArgument, path, ": not a readable .vdb file: ", what, " entry ", i,
+                    " of type '", type, "' at byte ", tp, " has ", value_size, " bytes, expected ", want);
       }
+      if (uint64_t(value_size) > size - r.pos()) return broken(what, vp, value_size);
+      if (!r.seek(r.pos() + value_size)) return broken(what, vp);
     }
     return ok_status();
   };

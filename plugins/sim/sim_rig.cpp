@@ -150,12 +150,15 @@ void SimRig::draw_ui() {
     changed |= ImGui::SliderFloat("rot y deg", &e.y, -180, 180);
     changed |= ImGui::SliderFloat("rot z deg", &e.z, -180, 180);
     if (changed) {
-      euler_deg_ = e;
       Pose candidate = pose_;
       candidate.name = "custom";
       candidate.rotations[sk.joints[size_t(joints_[size_t(joint_)])].name] = quat_from_euler_deg(glm::dvec3(e));
-      if (Status s = apply(candidate); !s) error_ = "not applied: " + s.error().message;  // outside the limits
-      else error_.clear();
+      if (Status s = apply(candidate); !s) {
+        error_ = "not applied: " + s.error().message;  // outside the joint's limits: the sliders stay
+      } else {
+        euler_deg_ = e;
+        error_.clear();
+      }
     }
   }
   ImGui::Checkbox("breathing (B)", &breathing_);

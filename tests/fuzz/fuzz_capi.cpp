@@ -56,7 +56,8 @@ svx_context* context() {
   return ctx;
 }
 
-const char* const kBodySpecs[] = {"phantom:32", "phantom:48", "phantom:0", "phantom:-3", "phantom:abc",
+// Coarse phantoms keep an input (body, rig ownership field, scans on lavapipe) well under a second.
+const char* const kBodySpecs[] = {"phantom:64", "phantom:48", "phantom:0", "phantom:-3", "phantom:abc",
                                   "",           "/nonexistent/body.vdb", "phantom:1e308", "phantom:64"};
 const char* const kRigSpecs[] = {"phantom", "/nonexistent.glb", "", "phantom.gltf"};
 const char* const kPoses[] = {R"({"name":"a","joints":{"upper_arm.L":{"euler_deg":[-90,0,0]}}})",

@@ -14,3 +14,4 @@ target_link_libraries(test_robust PRIVATE sonovox_rig sonovox_ultrasound sonovox
 add_dependencies(test_robust sonovox)
 catch_discover_tests(test_robust DISCOVERY_MODE PRE_TEST TEST_PREFIX "robust: "
   PROPERTIES LABELS "robust" TIMEOUT 600)
+target_compile_definitions(test_robust PRIVATE SONOVOX_ROBUST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

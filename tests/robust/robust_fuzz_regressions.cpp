@@ -25,8 +25,27 @@ size_t length_before(const std::vector<uint8_t>& b, const std::string& text) {
 
 }  // namespace
 
-// fuzz_vdb, finding 1: a 21 KB .vdb whose grid-metadata name length was changed to ~1.7e9 made OpenVDB's
-// MetaMap::readMeta allocate 2 x 1.7 GB before failing. read_vdb now walks the layout first.
+// fuzz_vdb, finding 1: in a 21 KB .vdb the type of the grid's file_bbox_max metadata was mutated from vec3i to
+// vec4i. OpenVDB reads a registered type's own size (16 bytes), not the 12 written, the stream slips by 4
+// bytes and the next "length" read (~1.7e9) made MetaMap::readMeta allocate 2 x 1.7 GB. read_vdb now walks
+// the layout first: every length must fit in the file and fixed-size types must have their size.
+TEST_CASE("fuzz regression: a .vdb metadata entry whose type size disagrees with its bytes is refused",
+          "[robust][fuzz][vdb][memory]") {
+  test::ScratchDir dir("robust_fuzz_vdb_type");
+  auto ph = make_phantom({64.0, 0});
+  REQUIRE(ph.ok());
+  REQUIRE(write_vdb(*ph, dir.file("ok.vdb")).ok());
+  auto b = file_bytes(dir.file("ok.vdb"));
+  const size_t key = length_before(b, "file_bbox_max");
+  const size_t type = key + 4 + 13;
+  REQUIRE(std::string(b.begin() + long(type) + 4, b.begin() + long(type) + 9) == "vec3i");
+  b[type + 7] = '4';  // vec3i -> vec4i
+  put_bytes(dir.file("vec4i.vdb"), b);
+  require_error(read_vdb(dir.file("vec4i.vdb")), ErrorCode::InvalidArgument,
+                {"vec4i.vdb", "grid metadata", "type 'vec4i'", "has 12 bytes, expected 16"});
+}
+
+// The same class of input built directly: a metadata length of 1.7e9 in a small file.
 TEST_CASE("fuzz regression: a .vdb metadata length of 1.7e9 is refused before OpenVDB allocates it",
           "[robust][fuzz][vdb][memory]") {
   test::ScratchDir dir("robust_fuzz_vdb_meta");
@@ -74,4 +93,26 @@ TEST_CASE("fuzz regression: a forged PNG header is refused before the pixel buff
   forge_png_size(b, 60000, 30000);  // 1.8 GB from ~100 bytes
   require_error(decode_png_slice(b.data(), b.size(), "forged.png"), ErrorCode::InvalidArgument,
                 {"forged.png", "60000 x 30000", "more than its"});
+}
+
+// fuzz_vdb, finding 3 (upstream OpenVDB 10, not fixed here): a forged compressed-block size inside the leaf
+// data makes io::bloscFromStream call new char[~7e18]. In a normal build that throws std::bad_alloc, which
+// read_vdb turns into InvalidArgument; under AddressSanitizer the allocator aborts first, so the case is
+// skipped there. data/fuzz_vdb_blosc_size.vdb is the fuzzer's input (a mutated phantom:64 .vdb, 21 KB).
+#if defined(__SANITIZE_ADDRESS__)
+#define SVX_ROBUST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SVX_ROBUST_ASAN 1
+#endif
+#endif
+TEST_CASE("fuzz regression: a .vdb with a forged blosc block size is an error, not a crash", "[robust][fuzz][vdb]") {
+#ifdef SVX_ROBUST_ASAN
+  SKIP("under ASan the oversized allocation aborts inside OpenVDB before its std::bad_alloc (docs/RELIABILITY.md)");
+#else
+  const std::string path = SONOVOX_ROBUST_DATA "/fuzz_vdb_blosc_size.vdb";
+  require_error(read_vdb(path), ErrorCode::InvalidArgument, {"fuzz_vdb_blosc_size.vdb", "not a readable .vdb"});
+  test::ScratchDir out("robust_fuzz_vdb_blosc_out");
+  require_cli_error(sonovox_cli("convert " + path + " " + out.file("b.vdb")), kInvalid, {"not a readable"}, out);
+#endif
 }
