@@ -1,12 +1,14 @@
 // bench_mapping: accuracy and speed of the posed -> rest mapping (sphere, hull, inverse).
 //
-// Accuracy: the ground truth pushes every rest-pose voxel centre through the forward deformation into a
-// posed grid (splat; holes inside the posed body filled from their nearest written neighbours), then
+// Accuracy: the ground truth pushes every rest-pose voxel (2 x 2 x 2 sub-voxel points) through the forward
+// deformation into a posed grid (splat, nearest point per posed voxel; holes inside the posed body filled
+// from their nearest written neighbours), then
 // slice label images through the posed body are compared pixel by pixel, inside the posed body, with the
 // labels each method samples. Speed: GPU milliseconds (timestamps) of the mapping pass for a 512 x 512
 // slice of points, median of --runs.
 //
-//   bench_mapping [--body phantom:2|DIR|FILE.vdb] [--rig phantom|RIG.gltf] [--runs N] [--slices N] [--json]
+//   bench_mapping [--body phantom:2|DIR|FILE.vdb] [--rig phantom|RIG.gltf] [--runs N (0: no timing)]
+//                 [--slices N] [--json]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -59,23 +61,35 @@ PosedGrid splat(const LabelVolume& body, const RestMapper& mapper) {
   const IndexBox box = body.active_bbox();
   const double vox = body.voxel_mm();
   const glm::dvec3 origin = body.origin_mm();
-  std::vector<std::pair<glm::ivec3, uint8_t>> pts;
-  std::vector<std::vector<std::pair<glm::ivec3, uint8_t>>> per_z(size_t(box.dims().z));
+  // Each rest voxel is pushed as 2 x 2 x 2 sub-voxel points; a posed voxel takes the label of the point that
+  // lands nearest its centre (a plain one-point splat quantises twice — rest lattice, posed lattice — and
+  // disagrees with any exact sampling along every tissue boundary of a pose that is not lattice-aligned).
+  struct Hit {
+    glm::ivec3 index;
+    float dist;
+    uint8_t label;
+  };
+  std::vector<std::vector<Hit>> per_z(size_t(box.dims().z));
   tbb::parallel_for(box.min.z, box.max.z + 1, [&](int k) {
     auto& out = per_z[size_t(k - box.min.z)];
     for (int j = box.min.y; j <= box.max.y; ++j)
       for (int i = box.min.x; i <= box.max.x; ++i) {
         const uint8_t l = body.label_at({i, j, k});
         if (!l) continue;
-        const glm::dvec3 p = mapper.forward(body.index_to_world(glm::dvec3(i, j, k)));
-        out.push_back({glm::ivec3(glm::floor((p - origin) / vox + 0.5)), l});
+        for (int sub = 0; sub < 8; ++sub) {
+          const glm::dvec3 off((sub & 1) ? 0.25 : -0.25, (sub & 2) ? 0.25 : -0.25, (sub & 4) ? 0.25 : -0.25);
+          const glm::dvec3 p = mapper.forward(body.index_to_world(glm::dvec3(i, j, k) + off));
+          const glm::dvec3 f = (p - origin) / vox;
+          const glm::ivec3 idx(glm::floor(f + 0.5));
+          out.push_back({idx, float(glm::length(f - glm::dvec3(idx))), l});
+        }
       }
   });
   glm::ivec3 lo(1 << 30), hi(-(1 << 30));
   for (auto& v : per_z)
-    for (auto& [i, l] : v) {
-      lo = glm::min(lo, i);
-      hi = glm::max(hi, i);
+    for (auto& h : v) {
+      lo = glm::min(lo, h.index);
+      hi = glm::max(hi, h.index);
     }
   PosedGrid g;
   g.lo = lo - 2;
@@ -83,8 +97,15 @@ PosedGrid splat(const LabelVolume& body, const RestMapper& mapper) {
   g.voxel = vox;
   g.origin = origin;
   g.label.assign(size_t(g.dims.x) * g.dims.y * g.dims.z, 0);
+  std::vector<float> best(g.label.size(), 1e30f);
   for (auto& v : per_z)
-    for (auto& [i, l] : v) g.label[g.at(i)] = l;
+    for (auto& h : v) {
+      const size_t at = g.at(h.index);
+      if (h.dist < best[at]) {
+        best[at] = h.dist;
+        g.label[at] = h.label;
+      }
+    }
   // Holes: an unwritten voxel with written neighbours on most sides takes its nearest written neighbour's
   // label (face neighbours first, then edges, then corners). Two passes close the cracks a stretch opens.
   for (int pass = 0; pass < 2; ++pass) {
@@ -242,7 +263,7 @@ int run(const Options& o) {
       auto agree = compare(*ctx, **gpu_map, *body, truth, planes);
       if (!agree) return std::fprintf(stderr, "bench_mapping: %s\n", agree.error().message.c_str()), 1;
       row[std::string(mapping_mode_name(m))] = {{"agreement_percent", agree->percent()}, {"pixels", agree->inside}};
-      if (m == MappingMode::Inverse) {
+      if (m == MappingMode::Inverse && o.runs > 0) {
         auto ms = time_slice(*ctx, **gpu_map, *body, o.runs);
         if (!ms) return std::fprintf(stderr, "bench_mapping: %s\n", ms.error().message.c_str()), 1;
         row["inverse_512x512_gpu_ms"] = *ms;
@@ -254,7 +275,7 @@ int run(const Options& o) {
         std::fflush(stdout);
       }
     }
-    if (!o.json)
+    if (!o.json && o.runs > 0)
       std::printf("%-15s inverse 512x512 mapping: %.2f GPU ms (median of %d)\n", c.name.c_str(),
                   row["inverse_512x512_gpu_ms"].get<double>(), o.runs);
     out["cases"][c.name] = row;
@@ -278,7 +299,7 @@ int main(int argc, char** argv) {
     };
     if (a == "--body") o.body = next();
     else if (a == "--rig") o.rig = next();
-    else if (a == "--runs") o.runs = std::max(1, std::stoi(next()));
+    else if (a == "--runs") o.runs = std::max(0, std::stoi(next()));  // 0: accuracy only
     else if (a == "--slices") o.slices = std::max(1, std::stoi(next()));
     else if (a == "--json") o.json = true;
     else {

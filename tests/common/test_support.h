@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <catch2/catch_test_macros.hpp>
 
 namespace sonovox::test {
@@ -37,7 +39,8 @@ inline bool in_ci() {
 class ScratchDir {
  public:
   explicit ScratchDir(const std::string& name) {
-    path_ = std::filesystem::path(SONOVOX_BUILD_DIR) / "test-scratch" / name;
+    // The process id keeps test cases that ctest runs in parallel (one process each) out of each other's way.
+    path_ = std::filesystem::path(SONOVOX_BUILD_DIR) / "test-scratch" / (name + "-" + std::to_string(::getpid()));
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }

@@ -18,30 +18,6 @@ using namespace sonovox::rig_internal;
 
 namespace {
 
-struct PhantomSkin {
-  Rig rig;
-  SkinnedMesh skin;
-};
-
-const PhantomSkin& phantom_skin() {
-  static const PhantomSkin ps = [] {
-    auto body = make_phantom({.voxel_mm = 4.0});
-    SVX_CHECK(body.ok(), "phantom");
-    auto rig = make_phantom_rig();
-    SVX_CHECK(rig.ok(), "rig");
-    auto field = OwnershipField::build(*body, rig->skeleton);
-    SVX_CHECK(field.ok(), "field");
-    auto meshes = marching_cubes_cpu(*body, {});
-    SVX_CHECK(meshes.ok() && !meshes->layers.empty(), "mesh");
-    PhantomSkin out{std::move(rig).value(), {}};
-    out.skin.mesh = meshes->layers[0];
-    auto inf = skin_weights(out.skin.mesh, *field);
-    SVX_CHECK(inf.ok(), inf.ok() ? "" : inf.error().message);
-    out.skin.influences = std::move(inf).value();
-    return out;
-  }();
-  return ps;
-}
 
 // A closed cylinder along z (radius 40, z in [0, 600]) as a triangle mesh with outward normals.
 SurfaceMesh cylinder(int around = 64, int along = 120) {
@@ -83,7 +59,7 @@ double enclosed_volume(const std::vector<glm::vec3>& p, const std::vector<uint32
 }  // namespace
 
 TEST_CASE("skinning the rest pose is the identity (LBS and DQ)", "[rig][skin]") {
-  const PhantomSkin& ps = phantom_skin();
+  const test::PhantomSkin& ps = test::phantom_skin();
   REQUIRE(ps.skin.mesh.vertex_count() > 10000);
   const Deformation rest = test::pose_by_hand(ps.rig.skeleton, {});
   for (SkinningMethod m : {SkinningMethod::LinearBlend, SkinningMethod::DualQuaternion}) {
@@ -99,7 +75,7 @@ TEST_CASE("skinning the rest pose is the identity (LBS and DQ)", "[rig][skin]") 
 }
 
 TEST_CASE("a bent elbow moves the forearm's vertices rigidly and leaves the trunk alone", "[rig][skin]") {
-  const PhantomSkin& ps = phantom_skin();
+  const test::PhantomSkin& ps = test::phantom_skin();
   const Skeleton& sk = ps.rig.skeleton;
   const int forearm = sk.find("forearm.L"), hand = sk.find("hand.L"), hand_end = sk.find("hand_end.L");
   REQUIRE(forearm >= 0);
@@ -161,7 +137,7 @@ TEST_CASE("dual quaternions keep a twisted limb's volume; linear blending loses 
 }
 
 TEST_CASE("deform_point agrees with skin_cpu and applies breathing before the blend", "[rig][skin]") {
-  const PhantomSkin& ps = phantom_skin();
+  const test::PhantomSkin& ps = test::phantom_skin();
   const Skeleton& sk = ps.rig.skeleton;
   Deformation d = test::pose_by_hand(sk, {{sk.find("upper_arm.R"), test::axis_angle_deg(-70, {1, 0, 0})},
                                           {sk.find("chest"), test::axis_angle_deg(20, {0, 0, 1})}});

@@ -9,10 +9,38 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include "sonovox/mesh/marching_cubes.h"
 #include "sonovox/rig/deformation.h"
 #include "sonovox/rig/skeleton.h"
+#include "sonovox/rig/weights.h"
+#include "sonovox/volume/phantom.h"
 
 namespace sonovox::test {
+
+// The phantom's rig and its 4 mm marching-cubes skin with automatic weights, built once per process.
+struct PhantomSkin {
+  Rig rig;
+  SkinnedMesh skin;
+};
+inline const PhantomSkin& phantom_skin() {
+  static const PhantomSkin ps = [] {
+    auto body = make_phantom({.voxel_mm = 4.0});
+    SVX_CHECK(body.ok(), "phantom");
+    auto rig = make_phantom_rig();
+    SVX_CHECK(rig.ok(), "rig");
+    auto field = OwnershipField::build(*body, rig->skeleton);
+    SVX_CHECK(field.ok(), "field");
+    auto meshes = marching_cubes_cpu(*body, {});
+    SVX_CHECK(meshes.ok() && !meshes->layers.empty(), "mesh");
+    PhantomSkin out{std::move(rig).value(), {}};
+    out.skin.mesh = meshes->layers[0];
+    auto inf = skin_weights(out.skin.mesh, *field);
+    SVX_CHECK(inf.ok(), inf.ok() ? "" : inf.error().message);
+    out.skin.influences = std::move(inf).value();
+    return out;
+  }();
+  return ps;
+}
 
 struct JointSpecW {
   std::string name;

@@ -19,30 +19,6 @@ using namespace sonovox::rig_internal;
 
 namespace {
 
-struct Fixture {
-  Rig rig;
-  SkinnedMesh skin;
-};
-
-const Fixture& fixture() {
-  static const Fixture f = [] {
-    auto body = make_phantom({.voxel_mm = 4.0});
-    SVX_CHECK(body.ok(), "phantom");
-    auto rig = make_phantom_rig();
-    SVX_CHECK(rig.ok(), "rig");
-    auto field = OwnershipField::build(*body, rig->skeleton);
-    SVX_CHECK(field.ok(), "field");
-    auto meshes = marching_cubes_cpu(*body, {});
-    SVX_CHECK(meshes.ok(), "mesh");
-    Fixture out{std::move(rig).value(), {}};
-    out.skin.mesh = meshes->layers[0];
-    auto inf = skin_weights(out.skin.mesh, *field);
-    SVX_CHECK(inf.ok(), "weights");
-    out.skin.influences = std::move(inf).value();
-    return out;
-  }();
-  return f;
-}
 
 Deformation random_pose(const Skeleton& sk, std::mt19937& rng) {
   std::uniform_real_distribution<double> angle(-60.0, 60.0), shift(-200.0, 200.0);
@@ -60,7 +36,7 @@ Deformation random_pose(const Skeleton& sk, std::mt19937& rng) {
 
 TEST_CASE("GPU skinning equals skin_cpu on the phantom's skin in random poses (LBS, DQ, breathing)", "[vulkan][rig]") {
   auto ctx = gpu::test::make_test_context();
-  const Fixture& f = fixture();
+  const test::PhantomSkin& f = test::phantom_skin();
   auto skinner = GpuSkinner::create(ctx, f.skin);
   REQUIRE(skinner.ok());
   REQUIRE(skinner->vertex_count() == f.skin.mesh.vertex_count());
@@ -97,7 +73,7 @@ TEST_CASE("GPU skinning equals skin_cpu on the phantom's skin in random poses (L
 
 TEST_CASE("GPU skinner refuses a deformation with too few joints", "[vulkan][rig]") {
   auto ctx = gpu::test::make_test_context();
-  const Fixture& f = fixture();
+  const test::PhantomSkin& f = test::phantom_skin();
   auto skinner = GpuSkinner::create(ctx, f.skin);
   REQUIRE(skinner.ok());
   Deformation d;
@@ -110,7 +86,7 @@ TEST_CASE("GPU skinner refuses a deformation with too few joints", "[vulkan][rig
 
 TEST_CASE("svx_rig_weights (GLSL) equals weights_for_owner on random points", "[vulkan][rig]") {
   auto ctx = gpu::test::make_test_context();
-  const Fixture& f = fixture();
+  const test::PhantomSkin& f = test::phantom_skin();
   const Deformation d = test::pose_by_hand(f.rig.skeleton, {});
   const auto table = rig_joint_table(f.rig.skeleton, d);
   std::mt19937 rng(5);
