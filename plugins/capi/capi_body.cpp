@@ -94,9 +94,9 @@ SVX_API svx_status svx_body_export_mesh(svx_body* body, const svx_mesh_desc* des
     if (stats != nullptr && stats->struct_size < sizeof(svx_mesh_stats)) {
       return ci::set_error(ctx, SVX_ERROR_INVALID_ARGUMENT, std::string(fn) + ": stats->struct_size too small");
     }
-    if (d.method < SVX_MESH_GREEDY || d.method > SVX_MESH_MARCHING_CUBES_CPU) {
+    if (ci::enum_value(d.method) < SVX_MESH_GREEDY || ci::enum_value(d.method) > SVX_MESH_MARCHING_CUBES_CPU) {
       return ci::set_error(ctx, SVX_ERROR_INVALID_ARGUMENT,
-                           std::string(fn) + ": desc->method " + std::to_string(int(d.method)) + " is not an svx_mesh_method (0..3)");
+                           std::string(fn) + ": desc->method " + std::to_string(ci::enum_value(d.method)) + " is not an svx_mesh_method (0..3)");
     }
     if (d.skin_only > 1) return ci::set_error(ctx, SVX_ERROR_INVALID_ARGUMENT, std::string(fn) + ": desc->skin_only must be 0 or 1");
     if (d.label_count > 0 && d.labels == nullptr) return ci::null_arg(ctx, fn, "desc->labels (label_count > 0)");

@@ -121,6 +121,16 @@ svx_status write_out(svx_context* ctx, const char* function, const char* what, T
   return SVX_OK;
 }
 
+// The integer a C enum argument holds, read as bytes: a host may pass any int, and loading an out-of-range
+// value through the C++ enum type is undefined behaviour (UBSan -fsanitize=enum).
+template <class E>
+inline int enum_value(const E& e) {
+  static_assert(sizeof(E) == sizeof(int), "C enums are int-sized here");
+  int v;
+  std::memcpy(&v, &e, sizeof v);
+  return v;
+}
+
 inline svx_status null_arg(svx_context* ctx, const char* function, const char* what) {
   return set_error(ctx, SVX_ERROR_INVALID_ARGUMENT, std::string(function) + ": " + what + " is NULL");
 }

@@ -278,9 +278,9 @@ SVX_API svx_status svx_simulator_set_breath(svx_simulator* sim, double phase, sv
     if (!std::isfinite(phase)) {
       return ci::set_error(sim->ctx, SVX_ERROR_INVALID_ARGUMENT, std::string(fn) + ": phase must be finite (NaN/Inf given)");
     }
-    if (model < SVX_BREATH_ORGAN_MOTION || model > SVX_BREATH_NONE) {
+    if (ci::enum_value(model) < SVX_BREATH_ORGAN_MOTION || ci::enum_value(model) > SVX_BREATH_NONE) {
       return ci::set_error(sim->ctx, SVX_ERROR_INVALID_ARGUMENT,
-                           std::string(fn) + ": model " + std::to_string(int(model)) + " is not an svx_breath_model (0..2)");
+                           std::string(fn) + ": model " + std::to_string(ci::enum_value(model)) + " is not an svx_breath_model (0..2)");
     }
     if (svx_status st = need_rig(sim, fn); st != SVX_OK) return st;
     sim->breath_phase = phase;
@@ -294,9 +294,9 @@ SVX_API svx_status svx_simulator_set_mapping(svx_simulator* sim, svx_mapping_mod
   constexpr const char* fn = "svx_simulator_set_mapping";
   return ci::guard(sim ? sim->ctx : nullptr, fn, [&]() -> svx_status {
     if (sim == nullptr) return ci::null_arg(nullptr, fn, "sim");
-    if (mode < SVX_MAPPING_IDENTITY || mode > SVX_MAPPING_INVERSE) {
+    if (ci::enum_value(mode) < SVX_MAPPING_IDENTITY || ci::enum_value(mode) > SVX_MAPPING_INVERSE) {
       return ci::set_error(sim->ctx, SVX_ERROR_INVALID_ARGUMENT,
-                           std::string(fn) + ": mode " + std::to_string(int(mode)) + " is not an svx_mapping_mode (0..3)");
+                           std::string(fn) + ": mode " + std::to_string(ci::enum_value(mode)) + " is not an svx_mapping_mode (0..3)");
     }
     sim->mapping = mode;
     sim->rig_dirty = true;

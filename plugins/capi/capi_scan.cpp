@@ -39,9 +39,9 @@ svx_status to_probe(svx_context* ctx, const char* fn, const svx_probe_desc* in, 
   if (svx_status st = read_desc(ctx, fn, "probe", in, from_probe(probe_preset(ProbeType::Convex)), d); st != SVX_OK) {
     return st;
   }
-  if (d.type < SVX_PROBE_CONVEX || d.type > SVX_PROBE_PHASED) {
+  if (ci::enum_value(d.type) < SVX_PROBE_CONVEX || ci::enum_value(d.type) > SVX_PROBE_PHASED) {
     return set_error(ctx, SVX_ERROR_INVALID_ARGUMENT,
-                     std::string(fn) + ": probe->type " + std::to_string(int(d.type)) + " is not an svx_probe_type (0..2)");
+                     std::string(fn) + ": probe->type " + std::to_string(ci::enum_value(d.type)) + " is not an svx_probe_type (0..2)");
   }
   p.type = static_cast<ProbeType>(int(d.type));
   p.radius_mm = d.radius_mm;
@@ -275,9 +275,9 @@ SVX_API svx_status svx_probe_preset(svx_probe_type type, svx_probe_desc* desc) {
   constexpr const char* fn = "svx_probe_preset";
   return ci::guard(nullptr, fn, [&]() -> svx_status {
     if (desc == nullptr) return ci::null_arg(nullptr, fn, "desc");
-    if (type < SVX_PROBE_CONVEX || type > SVX_PROBE_PHASED) {
+    if (ci::enum_value(type) < SVX_PROBE_CONVEX || ci::enum_value(type) > SVX_PROBE_PHASED) {
       return ci::set_error(nullptr, SVX_ERROR_INVALID_ARGUMENT,
-                           std::string(fn) + ": type " + std::to_string(int(type)) + " is not an svx_probe_type (0..2)");
+                           std::string(fn) + ": type " + std::to_string(ci::enum_value(type)) + " is not an svx_probe_type (0..2)");
     }
     return ci::write_out(nullptr, fn, "desc", desc, ci::from_probe(probe_preset(static_cast<ProbeType>(int(type)))));
   });
@@ -342,9 +342,9 @@ SVX_API svx_status svx_simulator_create(svx_context* ctx, const svx_simulator_de
     if (d.body->ctx != ctx || (d.rig != nullptr && d.rig->ctx != ctx)) {
       return ci::set_error(ctx, SVX_ERROR_INVALID_ARGUMENT, std::string(fn) + ": desc->body/rig belong to another context");
     }
-    if (d.mapping < SVX_MAPPING_IDENTITY || d.mapping > SVX_MAPPING_INVERSE) {
+    if (ci::enum_value(d.mapping) < SVX_MAPPING_IDENTITY || ci::enum_value(d.mapping) > SVX_MAPPING_INVERSE) {
       return ci::set_error(ctx, SVX_ERROR_INVALID_ARGUMENT,
-                           std::string(fn) + ": desc->mapping " + std::to_string(int(d.mapping)) + " is not an svx_mapping_mode (0..3)");
+                           std::string(fn) + ": desc->mapping " + std::to_string(ci::enum_value(d.mapping)) + " is not an svx_mapping_mode (0..3)");
     }
     auto scanner = Scanner::create(*ctx->gpu, d.body->volume);
     if (!scanner) return ci::set_error(ctx, ci::to_status(scanner.error().code), std::string(fn) + ": " + scanner.error().message);

@@ -33,12 +33,16 @@ TEST_CASE("assets: the shipped phantom rig is what make-phantom generates", "[ri
   auto made = make_phantom_rig();
   REQUIRE(made.ok());
   REQUIRE(shipped.skeleton.joints.size() == made->skeleton.joints.size());
+  // Compared by name: the loader's topological order of siblings is not guaranteed to be the generator's.
   for (size_t i = 0; i < shipped.skeleton.joints.size(); ++i) {
-    const Joint &a = shipped.skeleton.joints[i], &b = made->skeleton.joints[i];
+    const Joint& a = shipped.skeleton.joints[i];
     INFO(a.name);
-    REQUIRE(a.name == b.name);
-    REQUIRE(a.parent == b.parent);
-    REQUIRE(glm::length(shipped.skeleton.rest_position_mm(int(i)) - made->skeleton.rest_position_mm(int(i))) < 1e-6);
+    const int k = made->skeleton.find(a.name);
+    REQUIRE(k >= 0);
+    const Joint& b = made->skeleton.joints[size_t(k)];
+    const auto parent_name = [](const Skeleton& s, int p) { return p < 0 ? std::string() : s.joints[size_t(p)].name; };
+    REQUIRE(parent_name(shipped.skeleton, a.parent) == parent_name(made->skeleton, b.parent));
+    REQUIRE(glm::length(shipped.skeleton.rest_position_mm(int(i)) - made->skeleton.rest_position_mm(k)) < 1e-6);
     REQUIRE(glm::length(a.limits.min_deg - b.limits.min_deg) < 1e-9);
     REQUIRE(glm::length(a.limits.max_deg - b.limits.max_deg) < 1e-9);
     REQUIRE(a.radius_mm == b.radius_mm);
