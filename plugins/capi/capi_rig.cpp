@@ -115,33 +115,15 @@ Status slice_point_map(svx_simulator& sim, PointMapFn& map) {
 }
 
 Result<ProbePlacement> snap_posed(svx_simulator& sim, const ProbePlacement& at, double search_mm) {
+  if (at_rest(sim)) return snap_to_skin(sim.body->volume, at, search_mm);
+#if SVX_CAPI_HAVE_POSED_BODY
+  if (Status st = update_rig_state(sim); !st) return st.error();
+  return snap_to_posed_skin(*sim.rig_state->mapper, sim.body->volume, at, search_mm);
+#else
   PointMapFn map;
   if (Status st = slice_point_map(sim, map); !st) return st.error();
-  if (!map) return snap_to_skin(sim.body->volume, at, search_mm);
-  // The rest volume's snap_to_skin, with every posed point mapped back to the rest pose first.
-  if (Status st = validate(at); !st) return st.error();
-  const LabelVolume& body = sim.body->volume;
-  const glm::dvec3 b = glm::normalize(at.beam);
-  const double step = 0.25 * body.voxel_mm();
-  auto tissue = [&](const glm::dvec3& p) { return body.label_at_world(map(p)) != 0; };
-  const bool inside = tissue(at.position_mm);
-  const double dir = inside ? -1.0 : 1.0;
-  for (double s = step; s <= search_mm; s += step) {
-    const glm::dvec3 q = at.position_mm + dir * s * b;
-    const bool t = tissue(q);
-    if (inside && !t) {
-      ProbePlacement out = at;
-      out.position_mm = q + step * b;
-      return out;
-    }
-    if (!inside && t) {
-      ProbePlacement out = at;
-      out.position_mm = q;
-      return out;
-    }
-  }
-  return fail(ErrorCode::NotFound, "snap to skin (posed body): no skin surface within ", search_mm, " mm of (",
-              at.position_mm.x, ", ", at.position_mm.y, ", ", at.position_mm.z, ") along the beam axis");
+  return snap_to_skin(sim.body->volume, at, search_mm);
+#endif
 }
 
 }  // namespace sonovox::capi_internal
