@@ -17,6 +17,20 @@ set_tests_properties("python: pip install offline into a venv" PROPERTIES
 add_test(NAME "python: pytest tests/python"
   COMMAND ${_venv}/bin/python -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+# An ASan build of libsonovox.so cannot be dlopen()ed by an uninstrumented python unless the sanitizer
+# runtimes are preloaded; the interpreter's own allocations are not ours, so leak checking is off there
+# (ASan's memory errors and UBSan still abort the test).
+set(_py_sanitize_env "")
+if(SONOVOX_SANITIZE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE _asan_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
+                  OUTPUT_VARIABLE _ubsan_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(NOT EXISTS "${_asan_rt}" OR NOT EXISTS "${_ubsan_rt}")
+    message(FATAL_ERROR "SONOVOX_SANITIZE: the compiler names no libasan.so/libubsan.so (got '${_asan_rt}', '${_ubsan_rt}')")
+  endif()
+  set(_py_sanitize_env "LD_PRELOAD=${_asan_rt}:${_ubsan_rt};ASAN_OPTIONS=detect_leaks=0:abort_on_error=0;")
+endif()
 set_tests_properties("python: pytest tests/python" PROPERTIES
   FIXTURES_REQUIRED sonovox_python LABELS "python;gpu" TIMEOUT 900
-  ENVIRONMENT "SONOVOX_VALIDATION=1;SONOVOX_PYTHON_SOURCE=${CMAKE_SOURCE_DIR}/plugins/python;SONOVOX_TEST_LIBRARY=$<TARGET_FILE:libsonovox>;SONOVOX_TEST_SCRATCH=${CMAKE_BINARY_DIR}/test-scratch/python")
+  ENVIRONMENT "${_py_sanitize_env}SONOVOX_VALIDATION=1;SONOVOX_PYTHON_SOURCE=${CMAKE_SOURCE_DIR}/plugins/python;SONOVOX_TEST_LIBRARY=$<TARGET_FILE:libsonovox>;SONOVOX_TEST_SCRATCH=${CMAKE_BINARY_DIR}/test-scratch/python")
