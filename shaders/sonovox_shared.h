@@ -323,6 +323,24 @@ struct RigMapPush {
   uint pad1;
   uint pad2;
 };
+// rig_map_grid.comp: the points form a lattice points[x + nx * (y + ny * z)] (a slice, or the scanner's
+// (elevation, sample, line) fan); the exact inversion runs on every stride-th point per axis (the nodes),
+// cells whose corners agree are interpolated, the rest mapped exactly. Bindings 0-5 as above, then
+// 6 nodes (vec4: rest xyz, w = owner joint + 1, 0 outside), 7 cells (uint, kRigCell*). Three passes
+// (pass: kRigGridPassNodes, kRigGridPassCells, kRigGridPassPoints), each a DispatchBase over its elements
+// (nodes, cells, chunks of kRigMapChunk consecutive points).
+SVX_CONST(uint, kRigGridPassNodes, 0u);
+SVX_CONST(uint, kRigGridPassCells, 1u);
+SVX_CONST(uint, kRigGridPassPoints, 2u);
+SVX_CONST(uint, kRigCellExact, 0u);   // map each point of the cell exactly
+SVX_CONST(uint, kRigCellInside, 1u);  // interpolate the corners' rest points
+SVX_CONST(uint, kRigCellAir, 2u);     // every point of the cell is outside the body
+struct RigMapGridPush {
+  DispatchBase dispatch;
+  uvec4 dims;    // xyz: points per axis; w: pass
+  uvec4 stride;  // xyz: node stride per axis (>= 1); w: 0
+  uvec4 nodes;   // xyz: nodes per axis; w: 0
+};
 struct RigMapParams {
   vec4 field_origin_voxel;  // owners grid: xyz world position of voxel (0,0,0)'s centre, w voxel size (mm)
   uvec4 counts;             // x joints, y fixed-point iterations, z candidates per sample, w breathing on

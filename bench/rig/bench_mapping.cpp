@@ -8,7 +8,7 @@
 // slice of points, median of --runs.
 //
 //   bench_mapping [--body phantom:2|DIR|FILE.vdb] [--rig phantom|RIG.gltf] [--runs N (0: no timing)]
-//                 [--slices N] [--json]
+//                 [--slices N] [--spacing-mm MM (record_grid node spacing)] [--json]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -34,6 +34,7 @@ struct Options {
   std::string rig = "phantom";
   int runs = 15;
   int slices = 5;  // per axis
+  double spacing_mm = -1.0;  // record_grid node spacing (mm); < 0: the mapping's default
   bool json = false;
 };
 
@@ -158,8 +159,10 @@ struct Agreement {
   double percent() const { return inside ? 100.0 * double(same) / double(inside) : 0.0; }
 };
 
+// Labels sampled through the GPU mapping at every lattice point of each plane, compared inside the posed
+// body. grid_stride > 0: the plane goes through record_grid as a lattice with that node stride.
 Result<Agreement> compare(gpu::Context& ctx, RigPointMapping& gpu_map, const LabelVolume& body, const PosedGrid& g,
-                          const std::vector<Plane>& planes) {
+                          const std::vector<Plane>& planes, uint32_t grid_stride = 0) {
   Agreement a;
   for (const Plane& pl : planes) {
     const int u = (pl.axis + 1) % 3, v = (pl.axis + 2) % 3;
@@ -171,14 +174,15 @@ Result<Agreement> compare(gpu::Context& ctx, RigPointMapping& gpu_map, const Lab
         idx[pl.axis] = pl.index;
         idx[u] = ju;
         idx[v] = jv;
-        const uint8_t t = g.label[g.at(idx)];
-        if (!t) continue;  // only inside the posed body
-        truth.push_back(t);
+        truth.push_back(g.label[g.at(idx)]);  // 0: outside the posed body, not compared
         pts.emplace_back(glm::vec3(g.origin + g.voxel * glm::dvec3(idx)), 0.0f);
       }
-    auto mapped = gpu_map.map_points(ctx, pts);
+    const PointGrid lattice{.dims = {uint32_t(g.dims[u]), uint32_t(g.dims[v]), 1u},
+                            .stride = {grid_stride, grid_stride, 1u}};
+    auto mapped = gpu_map.map_points(ctx, pts, grid_stride > 0 ? &lattice : nullptr);
     if (!mapped) return mapped.error();
     for (size_t i = 0; i < pts.size(); ++i) {
+      if (!truth[i]) continue;
       ++a.inside;
       a.same += body.label_at_world(glm::dvec3((*mapped)[i])) == truth[i];
     }
@@ -186,17 +190,29 @@ Result<Agreement> compare(gpu::Context& ctx, RigPointMapping& gpu_map, const Lab
   return a;
 }
 
-// GPU ms of the mapping pass over a 512 x 512 coronal slice through the body's centre (median of runs).
-Result<double> time_slice(gpu::Context& ctx, RigPointMapping& gpu_map, const LabelVolume& body, int runs) {
+// GPU ms of the mapping pass over a 512 x 512 coronal slice through the body's centre (median of runs),
+// `width_mm` wide (0: the whole body), point by point (grid false: record) or as a lattice (record_grid,
+// node stride from the mapping's grid_spacing_mm()).
+struct SliceTime {
+  double ms = 0.0;
+  double pixel_mm = 0.0;
+  uint32_t stride = 1;
+};
+Result<SliceTime> time_slice(gpu::Context& ctx, RigPointMapping& gpu_map, const LabelVolume& body, int runs,
+                             double width_mm, bool grid) {
   const IndexBox box = body.active_bbox();
   const glm::dvec3 c = body.index_to_world(glm::dvec3(box.min + box.max) * 0.5);
   const glm::dvec3 size = glm::dvec3(box.dims()) * body.voxel_mm();
-  const double px = std::max(size.y, size.z) / 512.0;
+  const double px = (width_mm > 0 ? width_mm : std::max(size.y, size.z)) / 512.0;
+  SliceTime out{.pixel_mm = px};
+  if (grid) out.stride = std::max(1u, uint32_t(std::lround(gpu_map.grid_spacing_mm() / px)));
+  const uint32_t grid_stride = grid ? out.stride : 0;
   std::vector<glm::vec4> pts;
   pts.reserve(512 * 512);
   for (int r = 0; r < 512; ++r)
     for (int q = 0; q < 512; ++q)
       pts.emplace_back(float(c.x), float(c.y + (q - 255.5) * px), float(c.z + (255.5 - r) * px), 0.0f);
+  const PointGrid lattice{.dims = {512u, 512u, 1u}, .stride = {grid_stride, grid_stride, 1u}};
   const VkDeviceSize bytes = pts.size() * sizeof(glm::vec4);
   auto buf = gpu::Buffer::create(ctx, {.size = bytes, .debug_name = "bench points"});
   if (!buf) return buf.error();
@@ -208,7 +224,9 @@ Result<double> time_slice(gpu::Context& ctx, RigPointMapping& gpu_map, const Lab
     Status st = ctx.submit_and_wait([&](VkCommandBuffer cmd) -> Status {
       timer->reset(cmd);
       const uint32_t s = timer->begin(cmd, "map");
-      if (Status rs = gpu_map.record(ctx, cmd, *buf, uint32_t(pts.size())); !rs) return rs;
+      Status rs = grid_stride > 0 ? gpu_map.record_grid(ctx, cmd, *buf, lattice)
+                                  : gpu_map.record(ctx, cmd, *buf, uint32_t(pts.size()));
+      if (!rs) return rs;
       timer->end(cmd, s);
       return ok_status();
     });
@@ -218,7 +236,8 @@ Result<double> time_slice(gpu::Context& ctx, RigPointMapping& gpu_map, const Lab
     ms.push_back(t->at(0).ms);
   }
   std::sort(ms.begin(), ms.end());
-  return ms[ms.size() / 2];
+  out.ms = ms[ms.size() / 2];
+  return out;
 }
 
 int run(const Options& o) {
@@ -232,13 +251,19 @@ int run(const Options& o) {
   const double field_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto ctx = gpu::Context::create();
   if (!ctx) return std::fprintf(stderr, "bench_mapping: %s\n", ctx.error().message.c_str()), 1;
+  nlohmann::json out;
+  const auto t1 = std::chrono::steady_clock::now();
   auto gpu_map = RigPointMapping::create(*ctx, posed->field());
   if (!gpu_map) return std::fprintf(stderr, "bench_mapping: %s\n", gpu_map.error().message.c_str()), 1;
+  out["gpu_mapping_create_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  if (!o.json)
+    std::printf("ownership field %.2f s, GPU mapping pipelines %.2f s\n", field_s,
+                out["gpu_mapping_create_s"].get<double>());
+  if (o.spacing_mm >= 0) (*gpu_map)->set_grid_spacing_mm(o.spacing_mm);
 
   const std::vector<Case> cases = {{"arms_raised_90", "arms_raised_90", 0.0}, {"arm_forward", "arm_forward", 0.0},
                                    {"knee_bent_60", "knee_bent_60", 0.0},     {"sitting", "sitting", 0.0},
                                    {"torso_twist_30", "torso_twist_30", 0.0}, {"full_breath", "rest", 0.5}};
-  nlohmann::json out;
   out["body"] = o.body;
   out["rig"] = o.rig;
   out["device"] = ctx->info().name;
@@ -263,21 +288,40 @@ int run(const Options& o) {
       auto agree = compare(*ctx, **gpu_map, *body, truth, planes);
       if (!agree) return std::fprintf(stderr, "bench_mapping: %s\n", agree.error().message.c_str()), 1;
       row[std::string(mapping_mode_name(m))] = {{"agreement_percent", agree->percent()}, {"pixels", agree->inside}};
-      if (m == MappingMode::Inverse && o.runs > 0) {
-        auto ms = time_slice(*ctx, **gpu_map, *body, o.runs);
-        if (!ms) return std::fprintf(stderr, "bench_mapping: %s\n", ms.error().message.c_str()), 1;
-        row["inverse_512x512_gpu_ms"] = *ms;
-      }
-      if (!o.json) {
-        std::printf("%-15s %-8s agreement %6.2f %% of %llu pixels\n", c.name.c_str(),
-                    std::string(mapping_mode_name(m)).c_str(), agree->percent(),
-                    static_cast<unsigned long long>(agree->inside));
+      auto print = [&](const char* method, const Agreement& ag) {
+        if (o.json) return;
+        std::printf("%-15s %-12s agreement %6.2f %% of %llu pixels\n", c.name.c_str(), method, ag.percent(),
+                    static_cast<unsigned long long>(ag.inside));
         std::fflush(stdout);
+      };
+      print(std::string(mapping_mode_name(m)).c_str(), *agree);
+      if (m != MappingMode::Inverse) continue;
+      // The lattice path (record_grid) at the node spacing the mapping asks for.
+      const uint32_t stride = std::max(1u, uint32_t(std::lround((*gpu_map)->grid_spacing_mm() / truth.voxel)));
+      auto agree_grid = compare(*ctx, **gpu_map, *body, truth, planes, stride);
+      if (!agree_grid) return std::fprintf(stderr, "bench_mapping: %s\n", agree_grid.error().message.c_str()), 1;
+      row["inverse_grid"] = {{"agreement_percent", agree_grid->percent()}, {"pixels", agree_grid->inside},
+                             {"stride", stride}};
+      print("inverse_grid", *agree_grid);
+      if (o.runs > 0) {
+        for (double width : {0.0, 192.0}) {  // the whole body; a probe-sized field through the trunk
+          const std::string key = width > 0 ? "trunk_192mm" : "whole_body";
+          auto exact = time_slice(*ctx, **gpu_map, *body, o.runs, width, false);
+          if (!exact) return std::fprintf(stderr, "bench_mapping: %s\n", exact.error().message.c_str()), 1;
+          auto lattice = time_slice(*ctx, **gpu_map, *body, o.runs, width, true);
+          if (!lattice) return std::fprintf(stderr, "bench_mapping: %s\n", lattice.error().message.c_str()), 1;
+          row["timing_512x512"][key] = {{"pixel_mm", exact->pixel_mm},
+                                        {"inverse_gpu_ms", exact->ms},
+                                        {"inverse_grid_gpu_ms", lattice->ms},
+                                        {"grid_stride", lattice->stride}};
+          if (!o.json)
+            std::printf("%-15s 512x512 %-11s (%.2f mm px) GPU ms, median of %d: inverse %.2f, inverse_grid "
+                        "(stride %u) %.2f\n",
+                        c.name.c_str(), key.c_str(), exact->pixel_mm, o.runs, exact->ms, lattice->stride,
+                        lattice->ms);
+        }
       }
     }
-    if (!o.json && o.runs > 0)
-      std::printf("%-15s inverse 512x512 mapping: %.2f GPU ms (median of %d)\n", c.name.c_str(),
-                  row["inverse_512x512_gpu_ms"].get<double>(), o.runs);
     out["cases"][c.name] = row;
   }
   if (o.json) std::cout << out.dump(2) << "\n";
@@ -299,11 +343,12 @@ int main(int argc, char** argv) {
     };
     if (a == "--body") o.body = next();
     else if (a == "--rig") o.rig = next();
+    else if (a == "--spacing-mm") o.spacing_mm = std::stod(next());
     else if (a == "--runs") o.runs = std::max(0, std::stoi(next()));  // 0: accuracy only
     else if (a == "--slices") o.slices = std::max(1, std::stoi(next()));
     else if (a == "--json") o.json = true;
     else {
-      std::fprintf(stderr, "usage: bench_mapping [--body SPEC] [--rig SPEC] [--runs N] [--slices N] [--json]\n");
+      std::fprintf(stderr, "usage: bench_mapping [--body SPEC] [--rig SPEC] [--runs N] [--slices N] [--spacing-mm MM] [--json]\n");
       return 2;
     }
   }

@@ -1,6 +1,7 @@
 // Buffer: creation (memory-type choice, mapping, device address), wrapping, moves.
 #include "sonovox/gpu/buffer.h"
 
+#include <atomic>
 #include <string>
 #include <utility>
 
@@ -9,6 +10,10 @@
 
 namespace sonovox::gpu {
 namespace {
+uint64_t next_serial() {
+  static std::atomic<uint64_t> counter{0};
+  return ++counter;
+}
 
 std::string describe(const BufferDesc& desc) {
   std::string s = desc.debug_name != nullptr ? std::string("'") + desc.debug_name + "', " : std::string();
@@ -40,6 +45,7 @@ Result<Buffer> Buffer::create(const Context& ctx, const BufferDesc& desc) {
   // Build the result as we go: its destructor frees what was made if a later step fails.
   Buffer buf;
   buf.s_.device = device;
+  buf.s_.serial = next_serial();
   buf.s_.size = desc.size;
   buf.s_.usage = info.usage;
   buf.s_.kind = desc.memory;
@@ -88,7 +94,7 @@ Buffer Buffer::wrap(VkDevice device, VkBuffer buffer, VkDeviceMemory memory, VkD
                     VkBufferUsageFlags usage, MemoryKind kind, void* mapped, VkDeviceAddress address,
                     Ownership ownership) {
   Buffer b;
-  b.s_ = State{device, buffer, memory, size, usage, kind, mapped, address, ownership};
+  b.s_ = State{device, buffer, memory, size, usage, kind, mapped, address, ownership, next_serial()};
   return b;
 }
 

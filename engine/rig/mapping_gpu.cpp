@@ -7,6 +7,7 @@
 #include "rig_map_internal.h"
 #include "sonovox/gpu/gpu.h"
 #include "sonovox/shaders/rig_map_comp.h"
+#include "sonovox/shaders/rig_map_grid_comp.h"
 #include "sonovox/volume/nano_grid.h"
 
 namespace sonovox {
@@ -18,12 +19,46 @@ struct RigPointMapping::Impl {
   std::array<gpu::ComputePipeline, 3> pipes;  // by mode
   gpu::DescriptorPool pool;
   gpu::Buffer grid, joints, map_joints, colliders, params;
-  VkBuffer bound = VK_NULL_HANDLE;
+  uint64_t bound = 0;  // serial of the points buffer the set refers to (0: none)
   VkDescriptorSet set = VK_NULL_HANDLE;
+  // record_grid: its pipeline, set, and the node/cell scratch buffers
+  gpu::ComputePipeline grid_pipe;
+  gpu::DescriptorPool grid_pool;
+  gpu::Buffer nodes, cells;
+  uint64_t grid_bound = 0;  // serial of the points buffer grid_set refers to
+  VkDescriptorSet grid_set = VK_NULL_HANDLE;
+  double grid_spacing_mm = 0.0;
   MappingMode mode = MappingMode::Inverse;
   bool ready = false;
   glm::dvec4 field_origin_voxel{0.0};
   size_t joint_count = 0;
+
+  // The pipelines are compiled on first use: lavapipe takes seconds for each (the inversion is long).
+  Result<gpu::ComputePipeline*> mode_pipe(MappingMode which) {
+    gpu::ComputePipeline& pipe = pipes[size_t(which)];
+    if (!pipe) {
+      auto p = gpu::ComputePipeline::create(*ctx, {.spirv = kRigMapCompSpv,
+                                                   .storage_buffer_count = 6,
+                                                   .push_constant_size = sizeof(gpu::shader::RigMapPush),
+                                                   .specialization = {gpu::shader::kRigMapLocalSize, uint32_t(which)},
+                                                   .debug_name = "rig_map"});
+      if (!p) return p.error();
+      pipe = std::move(*p);
+    }
+    return &pipe;
+  }
+  Result<gpu::ComputePipeline*> lattice_pipe() {
+    if (!grid_pipe) {
+      auto p = gpu::ComputePipeline::create(*ctx, {.spirv = kRigMapGridCompSpv,
+                                                   .storage_buffer_count = 8,
+                                                   .push_constant_size = sizeof(gpu::shader::RigMapGridPush),
+                                                   .specialization = {gpu::shader::kRigMapLocalSize},
+                                                   .debug_name = "rig_map_grid"});
+      if (!p) return p.error();
+      grid_pipe = std::move(*p);
+    }
+    return &grid_pipe;
+  }
 
   // (Re)creates a host-visible buffer of at least `bytes` and copies `data` in.
   Status put(gpu::Buffer& buf, const void* data, size_t bytes, const char* name) {
@@ -32,7 +67,7 @@ struct RigPointMapping::Impl {
       auto b = gpu::Buffer::create(*ctx, {.size = bytes, .memory = gpu::MemoryKind::HostVisible, .debug_name = name});
       if (!b) return b.error();
       buf = std::move(*b);
-      bound = VK_NULL_HANDLE;  // descriptor set must be rewritten
+      bound = grid_bound = 0;  // descriptor sets must be rewritten
     }
     if (data) std::memcpy(buf.mapped(), data, bytes);
     return ok_status();
@@ -55,18 +90,12 @@ Result<std::unique_ptr<RigPointMapping>> RigPointMapping::create(gpu::Context& c
   std::unique_ptr<RigPointMapping> m(new RigPointMapping());
   Impl& im = *m->impl_;
   im.ctx = &ctx;
-  for (uint32_t mode = 0; mode < 3; ++mode) {
-    auto pipe = gpu::ComputePipeline::create(ctx, {.spirv = kRigMapCompSpv,
-                                                   .storage_buffer_count = 6,
-                                                   .push_constant_size = sizeof(gpu::shader::RigMapPush),
-                                                   .specialization = {gpu::shader::kRigMapLocalSize, mode},
-                                                   .debug_name = "rig_map"});
-    if (!pipe) return pipe.error();
-    im.pipes[mode] = std::move(*pipe);
-  }
   auto pool = gpu::DescriptorPool::create(ctx, {.max_sets = 1, .max_storage_buffers = 6});
   if (!pool) return pool.error();
   im.pool = std::move(*pool);
+  auto grid_pool = gpu::DescriptorPool::create(ctx, {.max_sets = 1, .max_storage_buffers = 8});
+  if (!grid_pool) return grid_pool.error();
+  im.grid_pool = std::move(*grid_pool);
   auto nano = make_nano_grid(field.owners());
   if (!nano) return nano.error();
   const VkDeviceSize bytes = nano->words.size() * 4;
@@ -80,6 +109,7 @@ Result<std::unique_ptr<RigPointMapping>> RigPointMapping::create(gpu::Context& c
   im.grid = std::move(*grid);
   if (Status st = gpu::upload(ctx, im.grid, nano->words.data(), bytes); !st) return st.error();
   im.field_origin_voxel = glm::dvec4(nano->origin_mm, nano->voxel_mm);
+  im.grid_spacing_mm = 2.0 * nano->voxel_mm;
   return m;
 }
 
@@ -136,14 +166,16 @@ Status RigPointMapping::set(const RestMapper& mapper) {
 Status RigPointMapping::record(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::Buffer& points, uint32_t count) {
   Impl& m = *impl_;
   if (!m.ready) return fail(ErrorCode::InvalidArgument, "RigPointMapping::record before set(mapper)");
-  gpu::ComputePipeline& pipe = m.pipes[size_t(m.mode)];
-  if (m.bound != points.handle()) {
+  auto pipe_or = m.mode_pipe(m.mode);
+  if (!pipe_or) return pipe_or.error();
+  gpu::ComputePipeline& pipe = **pipe_or;
+  if (m.bound != points.serial()) {
     if (Status st = m.pool.reset(); !st) return st;
     auto set = m.pool.allocate_storage_set(ctx, pipe, {{0, &points}, {1, &m.grid}, {2, &m.joints},
                                                        {3, &m.map_joints}, {4, &m.colliders}, {5, &m.params}});
     if (!set) return set.error();
     m.set = *set;
-    m.bound = points.handle();
+    m.bound = points.serial();
   }
   pipe.bind(cmd);
   pipe.bind_set(cmd, m.set);
@@ -156,19 +188,88 @@ Status RigPointMapping::record(gpu::Context& ctx, VkCommandBuffer cmd, const gpu
   return ok_status();
 }
 
-Result<std::vector<glm::vec4>> RigPointMapping::map_points(gpu::Context& ctx, const std::vector<glm::vec4>& points) {
+double RigPointMapping::grid_spacing_mm() const {
+  return impl_->mode == MappingMode::Inverse ? impl_->grid_spacing_mm : 0.0;
+}
+
+void RigPointMapping::set_grid_spacing_mm(double mm) { impl_->grid_spacing_mm = std::max(0.0, mm); }
+
+Status RigPointMapping::record_grid(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::Buffer& points,
+                                    const PointGrid& grid) {
+  Impl& m = *impl_;
+  if (!m.ready) return fail(ErrorCode::InvalidArgument, "RigPointMapping::record_grid before set(mapper)");
+  if (glm::any(glm::equal(grid.dims, glm::uvec3(0u))) || glm::any(glm::equal(grid.stride, glm::uvec3(0u))))
+    return fail(ErrorCode::InvalidArgument, "RigPointMapping::record_grid: dims and strides must be >= 1 (dims ",
+                grid.dims.x, "x", grid.dims.y, "x", grid.dims.z, ", stride ", grid.stride.x, ",", grid.stride.y, ",",
+                grid.stride.z, ")");
+  if (grid.count() > points.size() / sizeof(glm::vec4))
+    return fail(ErrorCode::InvalidArgument, "RigPointMapping::record_grid: ", grid.count(),
+                " points do not fit the buffer (", points.size() / sizeof(glm::vec4), ")");
+  if (grid.count() > 0xffffffffull / 2)
+    return fail(ErrorCode::InvalidArgument, "RigPointMapping::record_grid: ", grid.count(), " points are too many");
+  if (m.mode != MappingMode::Inverse || grid.stride == glm::uvec3(1u))
+    return record(ctx, cmd, points, uint32_t(grid.count()));
+  // nodes per axis: every stride-th point and the last one
+  const glm::uvec3 nodes = (grid.dims - 1u + grid.stride - 1u) / grid.stride + 1u;
+  const glm::uvec3 cells = glm::max(nodes, glm::uvec3(2u)) - 1u;
+  const uint64_t node_count = uint64_t(nodes.x) * nodes.y * nodes.z;
+  const uint64_t cell_count = uint64_t(cells.x) * cells.y * cells.z;
+  auto ensure = [&](gpu::Buffer& buf, VkDeviceSize bytes, const char* name) -> Status {
+    if (buf && buf.size() >= bytes) return ok_status();
+    auto b = gpu::Buffer::create(ctx, {.size = bytes, .debug_name = name});
+    if (!b) return b.error();
+    buf = std::move(*b);
+    m.grid_bound = 0;
+    return ok_status();
+  };
+  if (Status st = ensure(m.nodes, node_count * sizeof(glm::vec4), "rig map grid nodes"); !st) return st;
+  if (Status st = ensure(m.cells, cell_count * sizeof(uint32_t), "rig map grid cells"); !st) return st;
+  auto pipe_or = m.lattice_pipe();
+  if (!pipe_or) return pipe_or.error();
+  if (m.grid_bound != points.serial()) {
+    if (Status st = m.grid_pool.reset(); !st) return st;
+    auto set = m.grid_pool.allocate_storage_set(
+        ctx, m.grid_pipe,
+        {{0, &points}, {1, &m.grid}, {2, &m.joints}, {3, &m.map_joints}, {4, &m.colliders}, {5, &m.params},
+         {6, &m.nodes}, {7, &m.cells}});
+    if (!set) return set.error();
+    m.grid_set = *set;
+    m.grid_bound = points.serial();
+  }
+  m.grid_pipe.bind(cmd);
+  m.grid_pipe.bind_set(cmd, m.grid_set);
+  const uint64_t counts[3] = {node_count, cell_count,
+                              (grid.count() + gpu::shader::kRigMapChunk - 1) / gpu::shader::kRigMapChunk};
+  for (uint32_t pass = 0; pass < 3; ++pass) {
+    gpu::shader::RigMapGridPush push{};
+    push.dims = glm::uvec4(grid.dims, pass);
+    push.stride = glm::uvec4(grid.stride, 0u);
+    push.nodes = glm::uvec4(nodes, 0u);
+    m.grid_pipe.push(cmd, push);
+    auto n = gpu::dispatch_1d(ctx, cmd, m.grid_pipe, uint32_t(counts[pass]), gpu::shader::kRigMapLocalSize);
+    if (!n) return n.error();
+    if (pass < 2) gpu::compute_barrier(cmd);
+  }
+  return ok_status();
+}
+
+Result<std::vector<glm::vec4>> RigPointMapping::map_points(gpu::Context& ctx, const std::vector<glm::vec4>& points,
+                                                           const PointGrid* grid) {
+  if (grid && grid->count() != points.size())
+    return fail(ErrorCode::InvalidArgument, "RigPointMapping::map_points: the grid has ", grid->count(),
+                " points, the list ", points.size());
   if (points.empty()) return std::vector<glm::vec4>{};
   const VkDeviceSize bytes = points.size() * sizeof(glm::vec4);
   auto buf = gpu::Buffer::create(ctx, {.size = bytes, .debug_name = "rig map points"});
   if (!buf) return buf.error();
   if (Status st = gpu::upload(ctx, *buf, points.data(), bytes); !st) return st.error();
-  const VkBuffer previous = impl_->bound;
-  Status st = ctx.submit_and_wait([&](VkCommandBuffer cmd) { return record(ctx, cmd, *buf, uint32_t(points.size())); });
+  Status st = ctx.submit_and_wait([&](VkCommandBuffer cmd) {
+    return grid ? record_grid(ctx, cmd, *buf, *grid) : record(ctx, cmd, *buf, uint32_t(points.size()));
+  });
   if (!st) return st.error();
   std::vector<glm::vec4> out(points.size());
   if (Status rs = gpu::readback(ctx, *buf, out.data(), bytes); !rs) return rs.error();
-  (void)previous;
-  impl_->bound = VK_NULL_HANDLE;  // the temporary buffer is gone; rebind next time
+  impl_->bound = impl_->grid_bound = 0;  // the temporary buffer is gone; rebind next time
   return out;
 }
 

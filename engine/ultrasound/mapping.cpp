@@ -9,7 +9,7 @@ namespace sonovox {
 struct TranslationMapping::Impl {
   gpu::ComputePipeline pipe;
   gpu::DescriptorPool pool;
-  VkBuffer bound = VK_NULL_HANDLE;  // the points buffer the set refers to
+  uint64_t bound = 0;  // serial of the points buffer the set refers to (0: none)
   VkDescriptorSet set = VK_NULL_HANDLE;
 };
 
@@ -33,12 +33,12 @@ Result<std::unique_ptr<TranslationMapping>> TranslationMapping::create(gpu::Cont
 
 Status TranslationMapping::record(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::Buffer& points, uint32_t count) {
   Impl& m = *impl_;
-  if (m.bound != points.handle()) {
+  if (m.bound != points.serial()) {
     if (Status st = m.pool.reset(); !st) return st;
     auto set = m.pool.allocate_storage_set(ctx, m.pipe, {{0, &points}});
     if (!set) return set.error();
     m.set = *set;
-    m.bound = points.handle();
+    m.bound = points.serial();
   }
   m.pipe.bind(cmd);
   m.pipe.bind_set(cmd, m.set);

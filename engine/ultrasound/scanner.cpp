@@ -1,6 +1,8 @@
 // Scanner: the GPU resources of the ultrasound pass and the order its kernels run in.
 #include "sonovox/ultrasound/scanner.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "sonovox/shaders/us_axial_comp.h"
@@ -18,6 +20,21 @@ namespace shader = gpu::shader;
 namespace usi = ultrasound_internal;
 
 namespace {
+
+// The sample points as a lattice for the mapping: points[(line * phys_samples + k) * E + e] is
+// (x = elevation e, y = sample k, z = line), with node strides that space the exactly mapped points at most
+// `spacing_mm` apart (the lateral step taken at the deepest sample, where lines are furthest apart).
+PointGrid fan_lattice(const shader::UsParams& u, double spacing_mm) {
+  PointGrid g{.dims = {u.elevation_samples, u.phys_samples, u.lines}};
+  if (spacing_mm <= 0.0) return g;
+  const double line_mm = u.probe_type == shader::kUsProbeLinear
+                             ? double(u.dx_mm)
+                             : (double(u.radius_mm) + double(u.depth_mm)) * std::abs(double(u.dangle_rad));
+  g.stride.x = uint32_t(std::clamp(std::floor(spacing_mm / std::max(double(u.elevation_step_mm), 1e-3)), 1.0, 1.0e6));
+  g.stride.y = uint32_t(std::clamp(std::floor(spacing_mm / std::max(double(u.sample_mm), 1e-3)), 1.0, 1.0e6));
+  g.stride.z = uint32_t(std::clamp(std::floor(spacing_mm / std::max(line_mm, 1e-3)), 1.0, 1.0e6));
+  return g;
+}
 
 // kSampleInline: us_sample with inline_points (identity mapping); it is not a stage of its own.
 enum Stage { kPoints, kSample, kLine, kAxial, kLateral, kScanConvert, kSampleInline, kStageCount };
@@ -191,7 +208,7 @@ Status Scanner::Impl::record(VkCommandBuffer cmd, const shader::UsParams& u) {
   };
   if (Status st = run(kPoints); !st) return st;
   const uint32_t scope = timer.begin(cmd, "mapping");
-  if (Status st = mapping->record(*ctx, cmd, points, uint32_t(shape.points)); !st) {
+  if (Status st = mapping->record_grid(*ctx, cmd, points, fan_lattice(u, mapping->grid_spacing_mm())); !st) {
     return fail(st.error().code, "point mapping '", mapping->name(), "': ", st.error().message);
   }
   timer.end(cmd, scope);

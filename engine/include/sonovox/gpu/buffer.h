@@ -64,6 +64,9 @@ class Buffer {
   bool owned() const { return s_.ownership == Ownership::Owned; }
   void* mapped() const { return s_.mapped; }          // nullptr unless MemoryKind::HostVisible
   VkDeviceAddress device_address() const { return s_.address; }  // 0 unless requested
+  // A process-unique number for this buffer (0 when empty). Drivers reuse VkBuffer handle values once a
+  // buffer is destroyed (lavapipe's handles are pointers), so caches of descriptor sets key on this instead.
+  uint64_t serial() const { return s_.serial; }
 
   // The mapped memory as `T`s (size() / sizeof(T) of them). Precondition: host_visible().
   template <class T>
@@ -83,6 +86,7 @@ class Buffer {
     void* mapped = nullptr;
     VkDeviceAddress address = 0;
     Ownership ownership = Ownership::Owned;
+    uint64_t serial = 0;
   };
   void destroy();
   State s_;

@@ -118,8 +118,19 @@ class RigPointMapping final : public PointMapping {
   // Takes the mapper's method, deformation and colliders (call again after every pose/breath change).
   Status set(const RestMapper& mapper);
   Status record(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::Buffer& points, uint32_t count) override;
-  // Maps `points` (xyz mm) on the GPU, waits, and returns rest points (w = 0 when outside the body).
-  Result<std::vector<glm::vec4>> map_points(gpu::Context& ctx, const std::vector<glm::vec4>& points);
+  // Inverse mode: the exact inversion on the lattice nodes (every stride-th point per axis), trilinear
+  // interpolation inside cells whose corners agree (one owner bone, inside, not stretched, the middle
+  // point round-trips within half the accepted residual), the exact inversion elsewhere
+  // (shaders/rig_map_grid.comp). Sphere and hull modes, and stride 1, map every point.
+  Status record_grid(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::Buffer& points,
+                     const PointGrid& grid) override;
+  // Node spacing asked of record_grid callers: 2 voxels of the ownership field unless set (0: off).
+  double grid_spacing_mm() const override;
+  void set_grid_spacing_mm(double mm);
+  // Maps `points` (xyz mm) on the GPU, waits, and returns rest points (w = 0 when outside the body);
+  // with `grid`, through record_grid (points.size() must equal grid->count()).
+  Result<std::vector<glm::vec4>> map_points(gpu::Context& ctx, const std::vector<glm::vec4>& points,
+                                            const PointGrid* grid = nullptr);
 
   struct Impl;
 

@@ -32,6 +32,15 @@ namespace sonovox {
 // here. record() is called inside the scanner's command buffer, after the points are written and before
 // they are read (the scanner puts the barriers); the buffer is the same object between calls until
 // its size changes.
+// A lattice of points in a buffer: points[x + dims.x * (y + dims.y * z)], neighbours along each axis close
+// in space. `stride`: a mapping may map every stride-th point per axis exactly and interpolate between
+// them where that is exact enough (RigPointMapping); one that cannot maps every point.
+struct PointGrid {
+  glm::uvec3 dims{1u};
+  glm::uvec3 stride{1u};
+  uint64_t count() const { return uint64_t(dims.x) * dims.y * dims.z; }
+};
+
 class PointMapping {
  public:
   virtual ~PointMapping() = default;
@@ -40,6 +49,14 @@ class PointMapping {
   // pass, no points buffer traffic; the same result).
   virtual bool is_identity() const { return false; }
   virtual Status record(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::Buffer& points, uint32_t count) = 0;
+  // The same for a lattice of points; the default maps them one by one.
+  virtual Status record_grid(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::Buffer& points,
+                             const PointGrid& grid) {
+    return record(ctx, cmd, points, uint32_t(grid.count()));
+  }
+  // The spacing (mm) between exactly mapped lattice points this mapping wants from record_grid callers;
+  // 0 when it maps every point by itself (then stride 1 everywhere).
+  virtual double grid_spacing_mm() const { return 0.0; }
 };
 
 // Rest pose: posed space is rest space; records nothing.

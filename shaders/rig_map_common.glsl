@@ -1,0 +1,184 @@
+// Bindings 0-5 and the exact posed -> rest inversion shared by rig_map.comp (per point) and
+// rig_map_grid.comp (lattice nodes, and the points interpolation cannot take). The CPU reference is
+// invert_point() in engine/rig/mapping.cpp. Include sonovox_shared.h first.
+#ifndef SVX_RIG_MAP_COMMON_GLSL
+#define SVX_RIG_MAP_COMMON_GLSL
+
+layout(std430, binding = 0) buffer Points { vec4 points[]; };
+layout(std430, binding = 1) readonly buffer NanoGrid { uint pnanovdb_buf_data[]; };  // owners: joint + 1
+layout(std430, binding = 2) readonly buffer Joints { RigJointGpu svx_rig_joints[]; };
+layout(std430, binding = 3) readonly buffer MapJoints { vec4 map_joints[]; };  // (head, reach), (tail, 0)
+layout(std430, binding = 4) readonly buffer Colliders { vec4 colliders[]; };
+layout(std430, binding = 5) readonly buffer Params { RigMapParams P; };
+
+#include "nano_labels.glsl"
+#define SVX_RIG_JOINTS_DECLARED
+#include "rig_weights.glsl"
+#include "rig_breath.glsl"
+
+pnanovdb_readaccessor_t acc;
+
+// Owner joint at q (nearest voxel), -1 outside the body.
+int owner_at(vec3 q) {
+  vec3 f = (q - P.field_origin_voxel.xyz) / P.field_origin_voxel.w;
+  if (any(greaterThan(abs(f), vec3(1.0e6)))) return -1;
+  uint v = svx_label_at(acc, ivec3(floor(f + 0.5)));
+  return v == 0u ? -1 : int(v) - 1;
+}
+
+vec3 xform(mat4 m, vec3 p) { return (m * vec4(p, 1.0)).xyz; }
+
+mat4 blended(uvec4 joints, vec4 weights) {
+  mat4 a = mat4(0.0);
+  for (int i = 0; i < 4; ++i)
+    if (weights[i] > 0.0) a += weights[i] * svx_rig_joints[joints[i]].skinning;
+  return a;
+}
+
+vec3 forward(vec3 q, out int owner) {
+  owner = owner_at(q);
+  if (owner < 0) return q;
+  uvec4 j;
+  vec4 w;
+  svx_rig_weights(uint(owner), q, j, w);
+  vec3 b = q + (P.counts.w != 0u ? svx_breath_offset(P.breath, q) : vec3(0.0));
+  return xform(blended(j, w), b);
+}
+
+bool is_relative(int a, int b) {
+  return svx_rig_joints[a].info.x == uint(b) || svx_rig_joints[b].info.x == uint(a);
+}
+
+float segment_distance(vec3 a, vec3 b, vec3 p) {
+  vec3 ab = b - a;
+  float len2 = dot(ab, ab);
+  float t = len2 > 0.0 ? clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+  return length(p - (a + t * ab));
+}
+
+// q <- A(q)^-1 p - breath(q), from a candidate bone's inverse.
+vec3 fixed_point(int candidate, vec3 p, vec3 q) {
+  for (uint it = 0u; it < P.counts.y; ++it) {
+    int o = owner_at(q);
+    uvec4 j = uvec4(uint(candidate), 0u, 0u, 0u);
+    vec4 w = vec4(1.0, 0.0, 0.0, 0.0);
+    if (o >= 0) svx_rig_weights(uint(o), q, j, w);
+    mat4 a = blended(j, w);
+    vec3 r = inverse(mat3(a)) * (p - a[3].xyz);
+    vec3 next = r - (P.counts.w != 0u ? svx_breath_offset(P.breath, q) : vec3(0.0));
+    float step = length(next - q);
+    q = next;
+    if (step < 1.0e-4) break;
+  }
+  return q;
+}
+
+// Damped Newton steps on F(q) - p (finite-difference Jacobian); returns the residual.
+float newton(vec3 p, inout vec3 q, float res) {
+  int owner;
+  for (uint it = 0u; it < P.counts_colliders.y && res > P.accept.x; ++it) {
+    vec3 f0 = forward(q, owner);
+    float h = 0.25 * P.field_origin_voxel.w;
+    mat3 jac;
+    for (int c = 0; c < 3; ++c) {
+      vec3 dq = vec3(0.0);
+      dq[c] = h;
+      jac[c] = (forward(q + dq, owner) - f0) / h;
+    }
+    if (!(abs(determinant(jac)) > 1.0e-9)) break;
+    vec3 step = inverse(jac) * (p - f0);
+    bool improved = false;
+    for (float t = 1.0; t >= 1.0 / 16.0; t *= 0.5) {
+      vec3 qn = q + t * step;
+      float rn = length(forward(qn, owner) - p);
+      if (rn < res) {
+        q = qn;
+        res = rn;
+        improved = true;
+        break;
+      }
+    }
+    if (!improved) break;
+  }
+  return res;
+}
+
+// The rest point, w = 1 inside the body, 0 outside. Same candidate order and passes as invert_point(),
+// except that the bone accepted for the previous point of the chunk (`hint`) is tried first.
+vec4 map_inverse(vec3 p, inout int hint) {
+  if (hint >= 0) {
+    vec3 q0 = xform(svx_rig_joints[hint].inverse_skinning, p);
+    int o = owner_at(q0);
+    if (o >= 0) {
+      uvec4 j;
+      vec4 w;
+      svx_rig_weights(uint(o), q0, j, w);
+      // Rigid region of the hinted bone, no breathing there: q0 is exact.
+      bool breathing = P.counts.w != 0u && dot(svx_breath_offset(P.breath, q0), vec3(1.0)) != 0.0;
+      if (j.x == uint(hint) && w.x >= 1.0 && !breathing) return vec4(q0, 1.0);
+      vec3 q = fixed_point(hint, p, q0);
+      int owner;
+      float res = length(forward(q, owner) - p);
+      if (owner >= 0 && res <= P.accept.x) return vec4(q, 1.0);
+    }
+  }
+  float score[kRigMapMaxCandidates];
+  int cand[kRigMapMaxCandidates];
+  uint n = 0u;
+  uint max_c = min(P.counts.z, kRigMapMaxCandidates);
+  for (uint j = 0u; j < P.counts.x; ++j) {
+    vec4 hr = map_joints[2u * j];
+    if (hr.w <= 0.0) continue;
+    float reach = hr.w + kRigMapReachMarginMm;
+    float d = segment_distance(hr.xyz, map_joints[2u * j + 1u].xyz, p);
+    if (d > reach) continue;
+    float s = d / reach;
+    // insertion into the sorted list of the best max_c (stable: equal scores keep joint order)
+    if (n == max_c && s >= score[n - 1u]) continue;
+    if (n < max_c) n++;
+    int k = int(n) - 1;
+    while (k > 0 && score[k - 1] > s) {
+      score[k] = score[k - 1];
+      cand[k] = cand[k - 1];
+      k--;
+    }
+    score[k] = s;
+    cand[k] = int(j);
+  }
+  vec3 best = vec3(0.0);
+  float best_res = 3.0e38;
+  bool have = false;
+  for (uint c = 0u; c < n; ++c) {
+    int jc = cand[c];
+    vec3 q0 = xform(svx_rig_joints[jc].inverse_skinning, p);
+    int o0 = owner_at(q0);
+    if (o0 < 0 || !(o0 == jc || is_relative(o0, jc))) continue;
+    vec3 q = fixed_point(jc, p, q0);
+    int owner;
+    float res = length(forward(q, owner) - p);
+    if (owner < 0) continue;
+    if (res < best_res) {
+      best_res = res;
+      best = q;
+      have = true;
+    }
+    if (res <= P.accept.x) {
+      hint = jc;
+      return vec4(q, 1.0);
+    }
+  }
+  if (have && P.counts_colliders.y > 0u) {
+    vec3 q = best;
+    float res = newton(p, q, best_res);
+    int owner;
+    forward(q, owner);
+    if (owner >= 0 && res < best_res) {
+      best = q;
+      best_res = res;
+    }
+    if (best_res <= P.accept.x) return vec4(best, 1.0);
+  }
+  return vec4(best, 0.0);
+}
+
+#endif
