@@ -138,7 +138,9 @@ Result<LabelVolume> LabelVolume::from_slices(const SliceStackGeometry& g, const 
   std::mutex err_mutex;
   int err_k = INT32_MAX;
   std::optional<Error> first_error;
-  std::atomic<bool> cancel{false};
+  // Slabs at or after the earliest failing one are skipped; earlier ones still run, so the error returned
+  // is the one of the lowest failing slice, whatever order the threads reach them in.
+  std::atomic<int> stop_slab{INT32_MAX};
   std::atomic<int> done{0};
   std::mutex progress_mutex;
 
@@ -147,7 +149,7 @@ Result<LabelVolume> LabelVolume::from_slices(const SliceStackGeometry& g, const 
     auto& slab = slab_buffers.local();
     const size_t plane = size_t(g.width) * g.height;
     slab.assign(plane * kLeafDim, 0);
-    for (int s = r.begin(); s != r.end() && !cancel.load(std::memory_order_relaxed); ++s) {
+    for (int s = r.begin(); s != r.end() && s < stop_slab.load(std::memory_order_relaxed); ++s) {
       const int k0 = s * kLeafDim;
       const int nk = std::min(kLeafDim, g.slices - k0);
       std::fill(slab.begin() + nk * plane, slab.end(), uint8_t(0));
@@ -159,7 +161,7 @@ Result<LabelVolume> LabelVolume::from_slices(const SliceStackGeometry& g, const 
             err_k = k0 + z;
             first_error = st.error();
           }
-          cancel = true;
+          if (s < stop_slab.load()) stop_slab = s;
           return;
         }
       }
