@@ -30,19 +30,26 @@ std::vector<glm::vec4> coronal_lattice(const RestMapper& mapper, uint32_t nx, ui
 
 bool outside(const glm::vec4& g) { return g.x <= gpu::shader::kRigMapOutside * 0.5f; }
 
+// The phantom in `pose_name` (organ-motion breathing at `breath_phase` when > 0) and its inverse mapper.
+RestMapper pose_phantom(const std::string& pose_name, double breath_phase) {
+  auto& fx = test::phantom_rig();
+  auto pose = load_pose_spec(pose_name);
+  REQUIRE(pose);
+  REQUIRE(fx.posed->set_pose(*pose, {.phase = breath_phase,
+                                     .model = breath_phase > 0 ? BreathModel::OrganMotion : BreathModel::None}));
+  auto mapper = fx.posed->mapper(MappingMode::Inverse);
+  REQUIRE(mapper);
+  return std::move(*mapper);
+}
+
 }  // namespace
 
 TEST_CASE("record_grid agrees with the exact per-point inverse mapping", "[mapping][vulkan]") {
   const std::string pose_name = GENERATE("arms_raised_90", "torso_twist_30", "rest");
-  const bool breath = pose_name == "rest";
   auto& fx = test::phantom_rig();
   auto ctx = gpu::test::make_test_context();
-  auto pose = load_pose_spec(pose_name);
-  REQUIRE(pose);
-  REQUIRE(fx.posed->set_pose(*pose, {.phase = breath ? 0.5 : 0.0,
-                                     .model = breath ? BreathModel::OrganMotion : BreathModel::None}));
-  auto mapper = fx.posed->mapper(MappingMode::Inverse);
-  REQUIRE(mapper);
+  const RestMapper m = pose_phantom(pose_name, pose_name == "rest" ? 0.5 : 0.0);
+  const RestMapper* mapper = &m;
   auto gpu_map = SVX_REQUIRE_OK(RigPointMapping::create(ctx, fx.posed->field()));
   SVX_REQUIRE_OK(gpu_map->set(*mapper));
   CHECK(gpu_map->grid_spacing_mm() == 2.0 * test::kMapTestVoxelMm);
@@ -82,13 +89,9 @@ TEST_CASE("record_grid agrees with the exact per-point inverse mapping", "[mappi
 TEST_CASE("record_grid refuses malformed lattices", "[mapping][vulkan]") {
   auto& fx = test::phantom_rig();
   auto ctx = gpu::test::make_test_context();
-  auto rest = load_pose_spec("rest");
-  REQUIRE(rest);
-  REQUIRE(fx.posed->set_pose(*rest, {}));
-  auto mapper = fx.posed->mapper(MappingMode::Inverse);
-  REQUIRE(mapper);
+  const RestMapper mapper = pose_phantom("rest", 0.0);
   auto gpu_map = SVX_REQUIRE_OK(RigPointMapping::create(ctx, fx.posed->field()));
-  SVX_REQUIRE_OK(gpu_map->set(*mapper));
+  SVX_REQUIRE_OK(gpu_map->set(mapper));
   const std::vector<glm::vec4> pts(12, glm::vec4(0.0f));
   const PointGrid wrong_count{.dims = {5u, 2u, 1u}, .stride = {2u, 2u, 1u}};
   auto r = gpu_map->map_points(ctx, pts, &wrong_count);
@@ -104,11 +107,8 @@ TEST_CASE("record_grid refuses malformed lattices", "[mapping][vulkan]") {
 TEST_CASE("a posed scan through the lattice mapping shows what the exact per-point mapping shows", "[mapping][vulkan]") {
   auto& fx = test::phantom_rig();
   auto ctx = gpu::test::make_test_context();
-  auto pose = load_pose_spec("arms_raised_90");
-  REQUIRE(pose);
-  REQUIRE(fx.posed->set_pose(*pose, {.phase = 0.5, .model = BreathModel::OrganMotion}));
-  auto mapper = fx.posed->mapper(MappingMode::Inverse);
-  REQUIRE(mapper);
+  const RestMapper m = pose_phantom("arms_raised_90", 0.5);
+  const RestMapper* mapper = &m;
   ProbeDesc probe = probe_preset(ProbeType::Convex);
   probe.lines = 64;
   probe.image_width = probe.image_height = 160;
