@@ -1,4 +1,5 @@
 #include "sonovox/result.h"
+#include "sonovox/exit_status.h"
 
 namespace sonovox {
 
@@ -13,6 +14,19 @@ const char* to_string(ErrorCode code) {
     case ErrorCode::Internal: return "internal error";
   }
   return "unknown error";
+}
+
+int exit_status(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::InvalidArgument: return 2;
+    case ErrorCode::NotFound: return 3;
+    case ErrorCode::Io: return 4;
+    case ErrorCode::Unsupported: return 5;
+    case ErrorCode::OutOfMemory: return 6;
+    case ErrorCode::DeviceLost: return 7;
+    case ErrorCode::Internal: return 70;
+  }
+  return 1;
 }
 
 }  // namespace sonovox

@@ -1,4 +1,5 @@
 #include "cli_util.h"
+#include "sonovox/exit_status.h"
 
 #include <unistd.h>
 
@@ -124,16 +125,7 @@ void end_progress() {
 int report(const std::string& command, const Error& error) {
   end_progress();
   std::cerr << "sonovox " << command << ": error: " << error.message << "\n";
-  switch (error.code) {
-    case ErrorCode::InvalidArgument: return 2;
-    case ErrorCode::NotFound: return 3;
-    case ErrorCode::Io: return 4;
-    case ErrorCode::Unsupported: return 5;
-    case ErrorCode::OutOfMemory: return 6;
-    case ErrorCode::DeviceLost: return 7;
-    case ErrorCode::Internal: return 70;
-  }
-  return 1;
+  return exit_status(error.code);
 }
 
 }  // namespace sonovox::cli

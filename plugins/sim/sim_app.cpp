@@ -1,5 +1,6 @@
 // The simulator's frame loop: scan, render the 3D view and panels, ImGui controls, present.
 #include "sim_app.h"
+#include "sonovox/exit_status.h"
 
 #include <algorithm>
 #include <chrono>
@@ -26,20 +27,9 @@
 namespace sonovox::sim {
 namespace {
 
-int exit_code(const Error& e) {
-  switch (e.code) {
-    case ErrorCode::InvalidArgument: return 2;
-    case ErrorCode::NotFound: return 3;
-    case ErrorCode::Io: return 4;
-    case ErrorCode::Unsupported: return 5;
-    case ErrorCode::OutOfMemory: return 6;
-    case ErrorCode::DeviceLost: return 7;
-    default: return 1;
-  }
-}
 int report(const Error& e) {
   std::cerr << "sonovox sim: " << e.message << "\n";
-  return exit_code(e);
+  return exit_status(e.code);
 }
 
 glm::dvec3 rotate(const glm::dvec3& v, const glm::dvec3& axis, double deg) {
