@@ -123,9 +123,10 @@ int run_sim(const SimOptions& o) {
     auto sc = create_swapchain(w, *format);
     if (!sc) return report(sc.error());
     Swapchain swapchain = std::move(*sc);
+    const int msaa = o.msaa > 0 ? o.msaa : (ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 1 : 4);
     auto renderer = render::Renderer::create(ctx, {.color_format = *format,
                                                    .final_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                                                   .samples = VkSampleCountFlagBits(o.msaa)});
+                                                   .samples = VkSampleCountFlagBits(msaa)});
     if (!renderer) return report(renderer.error());
     auto ui_pass = gpu::create_render_pass(ctx, {.color_format = *format, .clear_color = false,
                                                  .initial_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,

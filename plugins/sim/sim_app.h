@@ -15,7 +15,7 @@ struct SimOptions {
   std::string screenshot;       // PNG written after the last frame (with --frames)
   int frames = 0;               // 0: run until the window closes
   int width = 1280, height = 720;
-  int msaa = 4;
+  int msaa = 0;  // 1, 2 or 4 samples; 0: 1 on a CPU device (llvmpipe: 4x doubles the raster time), else 4
   size_t skin_triangles = 60'000;  // display skin budget (decimated marching-cubes skin)
   bool tissues = true;
   bool bench = false;           // print frame-time medians as JSON at exit

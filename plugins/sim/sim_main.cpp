@@ -1,5 +1,5 @@
 // sonovox-sim [BODY] [--rig R] [--pose P] [--mapping M] [--breathing] [--breath-period S] [--replay input.txt] [--screenshot out.png --frames N] [--size W,H]
-//             [--msaa 1|4] [--skin-triangles N] [--no-tissues] [--bench]
+//             [--msaa 1|2|4 (default: 1 on a CPU device, 4 on a GPU)] [--skin-triangles N] [--no-tissues] [--bench]
 // (`sonovox sim ...` runs this program.)
 #include <cstdlib>
 #include <exception>
