@@ -11,6 +11,7 @@ add_library(sonovox_gpu STATIC
   device_info.cpp
   device_select.cpp
   dispatch.cpp
+  fault.cpp
   graphics.cpp
   image.cpp
   pipeline.cpp

@@ -1,5 +1,6 @@
 // Buffer: creation (memory-type choice, mapping, device address), wrapping, moves.
 #include "sonovox/gpu/buffer.h"
+#include "sonovox/gpu/fault.h"
 
 #include <atomic>
 #include <string>
@@ -74,7 +75,7 @@ Result<Buffer> Buffer::create(const Context& ctx, const BufferDesc& desc) {
   alloc.pNext = desc.device_address ? &flags : nullptr;
   alloc.allocationSize = req.size;
   alloc.memoryTypeIndex = type;
-  SVX_VK_TRY(vkAllocateMemory(device, &alloc, nullptr, &buf.s_.memory), "vkAllocateMemory (" + describe(desc) + ")");
+  SVX_VK_TRY(allocate_memory(device, &alloc, &buf.s_.memory, desc.debug_name), "vkAllocateMemory (" + describe(desc) + ")");
   SVX_VK_TRY(vkBindBufferMemory(device, buf.s_.buffer, buf.s_.memory, 0), "vkBindBufferMemory");
   if (host) {
     SVX_VK_TRY(vkMapMemory(device, buf.s_.memory, 0, VK_WHOLE_SIZE, 0, &buf.s_.mapped),

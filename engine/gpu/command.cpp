@@ -1,5 +1,6 @@
 // CommandPool, Fence, submission and barriers; Context::submit_and_wait.
 #include "sonovox/gpu/command.h"
+#include "sonovox/gpu/fault.h"
 
 #include <utility>
 
@@ -155,7 +156,7 @@ Status submit(const Context& ctx, VkCommandBuffer cmd, VkFence fence) {
   VkSubmitInfo info{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   info.commandBufferCount = 1;
   info.pCommandBuffers = &cmd;
-  SVX_VK_TRY(vkQueueSubmit(ctx.queue(), 1, &info, fence), "vkQueueSubmit");
+  SVX_VK_TRY(queue_submit(ctx.queue(), 1, &info, fence), "vkQueueSubmit");
   return ok_status();
 }
 

@@ -1,5 +1,6 @@
 // Graphics-side wrappers: render passes, framebuffers, samplers, descriptors, pipelines, attachments.
 #include "sonovox/gpu/graphics.h"
+#include "sonovox/gpu/fault.h"
 
 #include <array>
 #include <string>
@@ -75,7 +76,7 @@ Result<Image> create_attachment_image(const Context& ctx, const AttachmentDesc& 
   alloc.allocationSize = req.size;
   alloc.memoryTypeIndex = type;
   VkDeviceMemory memory = VK_NULL_HANDLE;
-  SVX_VK_TRY(vkAllocateMemory(device, &alloc, nullptr, &memory), "vkAllocateMemory (" + what + ")");
+  SVX_VK_TRY(allocate_memory(device, &alloc, &memory, what.c_str()), "vkAllocateMemory (" + what + ")");
   owned.release();
   owned = Image::wrap(device, image, VK_NULL_HANDLE, memory, idesc, Ownership::Owned);
   SVX_VK_TRY(vkBindImageMemory(device, image, memory, 0), "vkBindImageMemory (" + what + ")");

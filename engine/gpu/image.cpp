@@ -1,5 +1,6 @@
 // Image: a 2D device-local image with a view, and layout transitions.
 #include "sonovox/gpu/image.h"
+#include "sonovox/gpu/fault.h"
 
 #include <string>
 #include <utility>
@@ -86,7 +87,7 @@ Result<Image> Image::create(const Context& ctx, const ImageDesc& desc) {
   VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   alloc.allocationSize = req.size;
   alloc.memoryTypeIndex = type;
-  SVX_VK_TRY(vkAllocateMemory(device, &alloc, nullptr, &img.s_.memory), "vkAllocateMemory (" + describe(desc) + ")");
+  SVX_VK_TRY(allocate_memory(device, &alloc, &img.s_.memory, desc.debug_name), "vkAllocateMemory (" + describe(desc) + ")");
   SVX_VK_TRY(vkBindImageMemory(device, img.s_.image, img.s_.memory, 0), "vkBindImageMemory");
 
   if ((usage & kViewUsages) != 0) {

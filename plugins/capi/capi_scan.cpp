@@ -258,7 +258,7 @@ svx_status copy_into_image(svx_simulator* sim, const char* fn, const svx_vulkan_
   si.pCommandBuffers = &cmd;
   si.signalSemaphoreCount = signal != VK_NULL_HANDLE ? 1 : 0;
   si.pSignalSemaphores = &signal;
-  const VkResult r = vkQueueSubmit(g.queue(), 1, &si, sim->copy_fence.handle());
+  const VkResult r = gpu::queue_submit(g.queue(), 1, &si, sim->copy_fence.handle());
   if (r == VK_ERROR_DEVICE_LOST) return ci::set_error(ctx, SVX_ERROR_DEVICE_LOST, std::string(fn) + ": vkQueueSubmit: device lost");
   if (r != VK_SUCCESS) {
     return ci::set_error(ctx, SVX_ERROR_INTERNAL, std::string(fn) + ": vkQueueSubmit failed (VkResult " + std::to_string(int(r)) + ")");

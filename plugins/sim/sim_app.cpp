@@ -215,7 +215,7 @@ int run_sim(const SimOptions& o) {
     orbit.pitch_deg = 15;
     float skin_opacity = 0.35f;
     int plane_mode = 1;  // 0 none, 1 b-mode, 2 labels
-    std::string status_line, scan_error;
+    std::string status_line, scan_error, logged_error;
     int probe_type = 0;
     std::vector<double> frame_ms, scan_ms, render_ms, rig_ms;
     auto last_tick = std::chrono::steady_clock::now();
@@ -365,6 +365,10 @@ int run_sim(const SimOptions& o) {
       } else {
         scan_error = "scan: " + us.error().message;  // keeps showing the last good frame
       }
+      if (scan_error != logged_error) {  // the window shows it; the log gets each new one once
+        if (!scan_error.empty()) std::cerr << "sonovox sim: frame " << frame << ": " << scan_error << "\n";
+        logged_error = scan_error;
+      }
       const auto t2 = std::chrono::steady_clock::now();
 
       // Layout: 3D view on the left, B-mode (top) and label slice (bottom) panels on the right.
@@ -487,8 +491,11 @@ int run_sim(const SimOptions& o) {
       si.pCommandBuffers = &cmd;
       si.signalSemaphoreCount = 1;
       si.pSignalSemaphores = &ren;
-      if (VkResult r = vkQueueSubmit(w.queue, 1, &si, fence->handle()); r != VK_SUCCESS) {
-        return report(fail(ErrorCode::DeviceLost, "sim: vkQueueSubmit failed (", int(r), ")"));
+      if (VkResult r = gpu::queue_submit(w.queue, 1, &si, fence->handle()); r != VK_SUCCESS) {
+        if (r == VK_ERROR_DEVICE_LOST)
+          return report(fail(ErrorCode::DeviceLost, "the Vulkan device was lost (VK_ERROR_DEVICE_LOST) submitting frame ",
+                             frame));
+        return report(fail(ErrorCode::Internal, "vkQueueSubmit of frame ", frame, " failed (VkResult ", int(r), ")"));
       }
       VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
       pi.waitSemaphoreCount = 1;

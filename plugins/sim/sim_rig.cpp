@@ -44,7 +44,7 @@ Result<std::unique_ptr<SimRig>> SimRig::create(gpu::Context& ctx, const LabelVol
   }
   if (Status s = r->select_pose(o.pose); !s) return s.error();
   r->advance(0.0);
-  if (!r->error_.empty()) return fail(ErrorCode::InvalidArgument, r->error_);
+  if (!r->error_.empty()) return fail(r->error_code_, r->error_);  // the first pose update failed
   return r;
 }
 
@@ -91,15 +91,18 @@ void SimRig::advance(double dt_s) {
   dirty_ = false;
   if (Status s = posed_->set_pose(pose_, {.phase = phase_, .model = model_}); !s) {
     error_ = "pose: " + s.error().message;
+    error_code_ = s.error().code;
     return;
   }
   auto m = posed_->mapper(mode_);  // reuses the rest-pose data of the field
   if (!m) {
     error_ = "mapping: " + m.error().message;
+    error_code_ = m.error().code;
     return;
   }
   if (Status s = mapping_->set(*m); !s) {
     error_ = "mapping: " + s.error().message;
+    error_code_ = s.error().code;
     return;
   }
   mapper_.emplace(std::move(*m));

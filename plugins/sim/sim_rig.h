@@ -89,6 +89,7 @@ class SimRig {
   bool dirty_ = true;
   bool needs_skin_ = true;
   std::string error_;
+  ErrorCode error_code_ = ErrorCode::InvalidArgument;  // kind of the pose/mapping error in error_
   double last_update_ms_ = 0.0;
 };
 

@@ -156,3 +156,22 @@ def test_sonovox_library_environment_variable(tmp_path):
     env["SONOVOX_LIBRARY"] = str(tmp_path / "missing.so")
     out = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path, capture_output=True, text=True)
     assert out.returncode != 0 and "SONOVOX_LIBRARY" in out.stderr
+
+
+@pytest.mark.parametrize("fault, status", [("alloc-named:us pixels", "SVX_ERROR_OUT_OF_MEMORY"),
+                                           ("submit:1", "SVX_ERROR_DEVICE_LOST")])
+def test_gpu_faults_raise_sonovox_error_with_the_status(fault, status):
+    # The fault plan is read once per process: each case runs in a fresh interpreter.
+    code = ("import sonovox\n"
+            "try:\n"
+            "    with sonovox.Simulator(body='phantom:8', validation=True) as s:\n"
+            "        s.scan()\n"
+            "    print('no error')\n"
+            "except sonovox.SonovoxError as e:\n"
+            "    print('status', e.status)\n"
+            "    print('message', e)\n")
+    env = dict(os.environ, SONOVOX_GPU_FAULT=fault)
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert f"status {status}" in r.stdout, r.stdout + r.stderr
+    assert ("VK_ERROR_OUT_OF_DEVICE_MEMORY" if "alloc" in fault else "VK_ERROR_DEVICE_LOST") in r.stdout

@@ -14,11 +14,30 @@
 using namespace sonovox;
 using namespace sonovox::test;
 
-TEST_CASE("sonovox sim under Xvfb: the B-mode fan is shown and changes when the probe moves", "[vulkan][window]") {
+namespace {
+
+// Skips (visibly) without xvfb-run; fails in CI, where scripts/setup installs it.
+void require_xvfb() {
   if (run_command("command -v xvfb-run >/dev/null 2>&1").exit_code != 0) {
     if (in_ci()) FAIL("CI=true but xvfb-run is missing (scripts/setup installs xvfb)");
     SKIP("xvfb-run not installed (apt-get install xvfb): skipping the window test");
   }
+}
+
+// Lit pixels (any channel > 20) of the B-mode panel: the right min(W/3, H/2) pixels, top half
+// (sim_app.cpp's layout), of a 640 x 400 screenshot.
+size_t bmode_panel_lit(const render::RgbImage& img) {
+  const uint32_t pw = std::min(640u / 3, 400u / 2), x0 = 640 - pw;
+  size_t lit = 0;
+  for (uint32_t y = 0; y < 200; ++y)
+    for (uint32_t x = x0; x < 640; ++x) lit += img.rgb[3 * (size_t(y) * 640 + x)] > 20;
+  return lit;
+}
+
+}  // namespace
+
+TEST_CASE("sonovox sim under Xvfb: the B-mode fan is shown and changes when the probe moves", "[vulkan][window]") {
+  require_xvfb();
   ScratchDir dir("render_sim_window");
   const std::string replay = dir.file("replay.txt");
   {
@@ -82,10 +101,7 @@ PanelDiff bmode_panel_diff(const render::RgbImage& a, const render::RgbImage& b)
 }  // namespace
 
 TEST_CASE("sonovox sim under Xvfb: breathing and a pose preset change the B-mode image", "[vulkan][window][rig]") {
-  if (run_command("command -v xvfb-run >/dev/null 2>&1").exit_code != 0) {
-    if (in_ci()) FAIL("CI=true but xvfb-run is missing (scripts/setup installs xvfb)");
-    SKIP("xvfb-run not installed (apt-get install xvfb): skipping the window test");
-  }
+  require_xvfb();
   ScratchDir dir("render_sim_window_rig");
   const std::string replay = dir.file("replay.txt");
   {
@@ -121,4 +137,38 @@ TEST_CASE("sonovox sim under Xvfb: breathing and a pose preset change the B-mode
   CHECK(breath.changed > breath.total / 40);  // organs slid under the probe
   CHECK(pose.changed > pose.total / 20);      // the trunk turned under the probe
   CHECK(r.out.find("validation") == std::string::npos);
+}
+
+TEST_CASE("sonovox sim under Xvfb: a failed allocation is shown and the window goes on; a lost device ends it "
+          "with exit 7", "[vulkan][window][gpu-fault]") {
+  require_xvfb();
+  ScratchDir dir("render_sim_faults");
+  const std::string replay = dir.file("replay.txt");
+  std::ofstream(replay) << "4 screenshot " << dir.file("after.png") << "\n5 quit\n";
+  // The simulator's own exit status (xvfb-run's may differ when the program fails).
+  auto sim = [&](const std::string& fault, const std::string& args) {
+    return run_command("SONOVOX_VALIDATION=1 SONOVOX_GPU_FAULT='" + fault +
+                       "' timeout 300 xvfb-run -a -s '-screen 0 1024x768x24' sh -c '" + cli() +
+                       " sim phantom --no-tissues --size 640,400 --msaa 1 " + args + " 2>&1; echo exit=$?'");
+  };
+  {
+    // The first frame's scan cannot allocate its image: the message is logged (and shown in the window),
+    // the next frame allocates again and the fan is back.
+    const CommandResult r = sim("alloc-named:us pixels", "--replay " + replay);
+    INFO(r.out);
+    CHECK(r.out.find("exit=0") != std::string::npos);
+    CHECK(r.out.find("frame 0: scan: vkAllocateMemory ('us pixels'") != std::string::npos);
+    CHECK(r.out.find("VK_ERROR_OUT_OF_DEVICE_MEMORY") != std::string::npos);
+    render::RgbImage after;
+    REQUIRE(read_png_rgb(dir.file("after.png"), after));
+    CHECK(bmode_panel_lit(after) > size_t(std::min(640u / 3, 400u / 2)) * 200 / 5);
+  }
+  {
+    // The device is lost a few frames in: the scan error is logged, the frame's submission fails, and the
+    // simulator exits 7 naming the loss instead of hanging.
+    const CommandResult r = sim("submit:25", "--frames 30");
+    INFO(r.out);
+    CHECK(r.out.find("exit=7") != std::string::npos);
+    CHECK(r.out.find("the Vulkan device was lost (VK_ERROR_DEVICE_LOST)") != std::string::npos);
+  }
 }

@@ -5,6 +5,7 @@
 #include "sonovox/gpu/context.h"
 #include "sonovox/gpu/descriptor.h"
 #include "sonovox/gpu/dispatch.h"
+#include "sonovox/gpu/fault.h"
 #include "sonovox/gpu/image.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/gpu/pipeline.h"
