@@ -32,7 +32,10 @@ FaultPlan parse_plan() {
   } else if (number && s.compare(0, colon, "submit") == 0) {
     plan.submit_at = n;
   } else {
-    std::fprintf(stderr, "sonovox: ignoring SONOVOX_GPU_FAULT='%s' (expected alloc:N, alloc-named:TEXT or submit:N, N >= 1)\n", env);
+    std::fprintf(stderr,
+                 "sonovox: ignoring SONOVOX_GPU_FAULT='%s' (expected alloc:N, alloc-named:TEXT or submit:N, "
+                 "N >= 1)\n",
+                 env);
   }
   return plan;
 }

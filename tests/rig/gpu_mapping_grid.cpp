@@ -104,7 +104,8 @@ TEST_CASE("record_grid refuses malformed lattices", "[mapping][vulkan]") {
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }
 
-TEST_CASE("a posed scan through the lattice mapping shows what the exact per-point mapping shows", "[mapping][vulkan]") {
+TEST_CASE("a posed scan through the lattice mapping shows what the exact per-point mapping shows",
+          "[mapping][vulkan]") {
   auto& fx = test::phantom_rig();
   auto ctx = gpu::test::make_test_context();
   const RestMapper m = pose_phantom("arms_raised_90", 0.5);
