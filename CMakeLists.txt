@@ -31,8 +31,10 @@ if(SONOVOX_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "SONOVOX_FUZZ=ON needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++; see scripts/fuzz")
   endif()
+  # Alignment reports are recoverable so that tests/fuzz/ubsan.supp can silence one in oneTBB's headers
+  # (docs/RELIABILITY.md, finding 5); every other UBSan report stops the run.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
+                      -fno-sanitize-recover=undefined -fsanitize-recover=alignment)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -43,6 +45,10 @@ find_package(TBB REQUIRED)
 find_package(Vulkan REQUIRED)
 find_package(glm REQUIRED)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
+# blosc (libblosc-dev; OpenVDB's own codec): engine/volume/vdb_layout.cpp checks .vdb payloads with it.
+find_library(SONOVOX_BLOSC_LIBRARY blosc REQUIRED)
+find_path(SONOVOX_BLOSC_INCLUDE_DIR blosc.h REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)

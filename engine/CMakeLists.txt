@@ -9,6 +9,7 @@ target_link_libraries(sonovox_core PUBLIC glm::glm)
 add_library(sonovox_volume STATIC
   volume/label_volume.cpp
   volume/vdb_io.cpp
+  volume/vdb_layout.cpp
   volume/nano_grid.cpp
   volume/png_stack.cpp
   volume/tissue_table.cpp
@@ -20,7 +21,7 @@ target_include_directories(sonovox_volume PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sonovox_volume
   PUBLIC sonovox_core glm::glm
-  PRIVATE sonovox_assets OpenVDB::openvdb TBB::tbb PNG::PNG)
+  PRIVATE sonovox_assets OpenVDB::openvdb TBB::tbb PNG::PNG ZLIB::ZLIB ${SONOVOX_BLOSC_LIBRARY})
 target_include_directories(sonovox_volume PRIVATE ${NANOVDB_INCLUDE_DIR})
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gpu/CMakeLists.txt)

@@ -46,7 +46,9 @@ SVX_API uint32_t svx_version(void) {
 SVX_API const char* svx_version_string(void) { return SONOVOX_VERSION_STRING; }
 
 SVX_API const char* svx_status_string(svx_status status) {
-  switch (status) {
+  // Any int may arrive from a C or ctypes caller: read it as an int (loading an out-of-range value as the
+  // enum type is undefined behaviour in C++; fuzz_capi found it, docs/RELIABILITY.md finding 9).
+  switch (sonovox::capi_internal::enum_value(status)) {
     case SVX_OK: return "SVX_OK";
     case SVX_ERROR_INVALID_ARGUMENT: return "SVX_ERROR_INVALID_ARGUMENT";
     case SVX_ERROR_NOT_FOUND: return "SVX_ERROR_NOT_FOUND";

@@ -418,9 +418,10 @@ SVX_API svx_status svx_simulator_scan_to_vulkan_image(svx_simulator* sim, const 
                                              "the context with svx_context_desc.vulkan (the host's device)");
     }
     if (t.image == 0) return ci::null_arg(ctx, fn, "target->image");
-    if (t.format != SVX_IMAGE_R8_UNORM && t.format != SVX_IMAGE_RGBA8_UNORM) {
-      return ci::set_error(ctx, SVX_ERROR_INVALID_ARGUMENT,
-                           std::string(fn) + ": target->format " + std::to_string(int(t.format)) + " is not an svx_image_format (0..1)");
+    if (ci::enum_value(t.format) != SVX_IMAGE_R8_UNORM && ci::enum_value(t.format) != SVX_IMAGE_RGBA8_UNORM) {
+      return ci::set_error(ctx, SVX_ERROR_INVALID_ARGUMENT, std::string(fn) + ": target->format " +
+                                                                std::to_string(ci::enum_value(t.format)) +
+                                                                " is not an svx_image_format (0..1)");
     }
     if (!is_layout(t.old_layout, false) || !is_layout(t.new_layout, true)) {
       return ci::set_error(ctx, SVX_ERROR_INVALID_ARGUMENT,

@@ -57,6 +57,7 @@ int main(void) {
   CHECK(svx_simulator_destroy(NULL) == SVX_OK && svx_rig_destroy(NULL) == SVX_OK);
   CHECK(strcmp(svx_status_string(SVX_ERROR_BUFFER_TOO_SMALL), "SVX_ERROR_BUFFER_TOO_SMALL") == 0);
   CHECK(strcmp(svx_status_string((svx_status)12345), "unknown status") == 0);
+  CHECK(strcmp(svx_status_string((svx_status)-1), "unknown status") == 0); /* fuzz_capi, finding 9 */
 
   svx_context_desc_init(&cd);
   cd.flags = SVX_CONTEXT_VALIDATION;

@@ -95,24 +95,38 @@ TEST_CASE("fuzz regression: a forged PNG header is refused before the pixel buff
                 {"forged.png", "60000 x 30000", "more than its"});
 }
 
-// fuzz_vdb, finding 3 (upstream OpenVDB 10, not fixed here): a forged compressed-block size inside the leaf
-// data makes io::bloscFromStream call new char[~7e18]. In a normal build that throws std::bad_alloc, which
-// read_vdb turns into InvalidArgument; under AddressSanitizer the allocator aborts first, so the case is
-// skipped there. data/fuzz_vdb_blosc_size.vdb is the fuzzer's input (a mutated phantom:64 .vdb, 21 KB).
-#if defined(__SANITIZE_ADDRESS__)
-#define SVX_ROBUST_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define SVX_ROBUST_ASAN 1
-#endif
-#endif
-TEST_CASE("fuzz regression: a .vdb with a forged blosc block size is an error, not a crash", "[robust][fuzz][vdb]") {
-#ifdef SVX_ROBUST_ASAN
-  SKIP("under ASan the oversized allocation aborts inside OpenVDB before its std::bad_alloc (docs/RELIABILITY.md)");
-#else
+// fuzz_vdb, finding 3: a forged compressed-block size inside an internal node's data made OpenVDB's
+// io::bloscFromStream call new char[~7e18] (std::bad_alloc in a normal build, an abort under ASan). The
+// layout walk (engine/volume/vdb_layout.cpp) now checks every block of the label grid's topology and leaf
+// data against the bytes left in the grid before OpenVDB reads the file. data/fuzz_vdb_blosc_size.vdb is the
+// fuzzer's input (a mutated phantom:64 .vdb, 21 KB).
+TEST_CASE("fuzz regression: a .vdb with a forged blosc block size is refused before OpenVDB reads it", "[robust][fuzz][vdb]") {
   const std::string path = SONOVOX_ROBUST_DATA "/fuzz_vdb_blosc_size.vdb";
-  require_error(read_vdb(path), ErrorCode::InvalidArgument, {"fuzz_vdb_blosc_size.vdb", "not a readable .vdb"});
+  require_error(read_vdb(path), ErrorCode::InvalidArgument,
+                {"fuzz_vdb_blosc_size.vdb", "not a readable .vdb", "internal node values at byte 18997",
+                 "claims 7017488215833260084 bytes"});
   test::ScratchDir out("robust_fuzz_vdb_blosc_out");
-  require_cli_error(sonovox_cli("convert " + path + " " + out.file("b.vdb")), kInvalid, {"not a readable"}, out);
-#endif
+  require_cli_error(sonovox_cli("convert " + path + " " + out.file("b.vdb")), kInvalid, {"claims"}, out);
+}
+
+// fuzz_vdb, finding 7: an internal node's blosc payload that does not decompress (16 bytes for 264 values)
+// made OpenVDB throw inside RootNode::readTopology after allocating the root child, which it then leaks
+// (~270 KB a file); fuzz_vdb ran out of memory after 155,000 such inputs. The layout walk decompresses
+// internal-node payloads first. data/fuzz_vdb_internal_payload.vdb is that input (a mutated phantom:64 .vdb).
+TEST_CASE("fuzz regression: a .vdb internal node payload that does not decompress is refused before OpenVDB reads it",
+          "[robust][fuzz][vdb]") {
+  const std::string path = SONOVOX_ROBUST_DATA "/fuzz_vdb_internal_payload.vdb";
+  require_error(read_vdb(path), ErrorCode::InvalidArgument,
+                {"fuzz_vdb_internal_payload.vdb", "internal node values at byte 19005",
+                 "16 blosc-compressed bytes do not decompress to the 264 expected"});
+}
+
+// fuzz_vdb, finding 8: a mutated UUID (a tab among its 36 characters) made OpenVDB's text parse of it
+// (boost's operator>>) consume a different number of bytes, which shifted the grid descriptors: the next
+// "string length" read was 3.4e9 and GridDescriptor::read allocated it. The walk now requires the canonical
+// 36 characters. data/fuzz_vdb_uuid.vdb is the fuzzer's input (a mutated phantom:64 .vdb, 21 KB).
+TEST_CASE("fuzz regression: a .vdb whose UUID is not 36 canonical characters is refused", "[robust][fuzz][vdb]") {
+  const std::string path = SONOVOX_ROBUST_DATA "/fuzz_vdb_uuid.vdb";
+  require_error(read_vdb(path), ErrorCode::InvalidArgument,
+                {"fuzz_vdb_uuid.vdb", "the UUID at byte 25 is not 36 canonical characters (byte 58)"});
 }

@@ -1,6 +1,10 @@
 // Bad-input catalogue, .vdb bodies: empty, wrong grid type, foreign metadata, truncated — each refused with
 // the exact kind of error naming the file, the CLI exiting with the matching code and writing nothing.
 // (The only OpenVDB-including source of the catalogue: it writes the foreign grids.)
+#include <algorithm>
+#include <cstring>
+
+#include <openvdb/io/DelayedLoadMetadata.h>
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 
@@ -94,4 +98,57 @@ TEST_CASE(".vdb with a broken tissue table in its metadata is refused naming the
   f.close();
   auto r = read_vdb(dir.file("badmeta.vdb"));
   require_error(r, ErrorCode::InvalidArgument, {"badmeta.vdb", "tissue table metadata"});
+}
+
+// The layout walk (engine/volume/vdb_layout.cpp) refuses sizes OpenVDB would allocate unchecked. A
+// DelayedLoadMetadata entry (any name: OpenVDB reads it by its type) whose leaf count is forged to 2^30 would
+// make io::DelayedLoadMetadata::readValue resize its mask to 1 GiB and its sizes to 8 GiB.
+TEST_CASE("fuzz regression: a .vdb delayed-load metadata entry claiming 2^30 leaves is refused", "[robust][fuzz][vdb]") {
+  test::ScratchDir dir("robust_vdb_delayed");
+  volume_internal::ensure_openvdb();
+  auto grid = LabelGrid::create(uint8_t(0));
+  grid->setName("labels");
+  grid->tree().setValue(openvdb::Coord(0, 0, 0), uint8_t(180));
+  openvdb::io::DelayedLoadMetadata dl;
+  dl.resizeMask(4);
+  dl.resizeCompressedSize(4);
+  grid->insertMeta("sonovox_test_delayed", dl);
+  openvdb::io::File f(dir.file("delayed.vdb"));
+  f.write({grid});
+  f.close();
+  REQUIRE(read_vdb(dir.file("delayed.vdb")).ok());  // the valid entry reads
+  auto b = file_bytes(dir.file("delayed.vdb"));
+  const std::string type = "__delayedload";
+  auto it = std::search(b.begin(), b.end(), type.begin(), type.end());
+  REQUIRE(it != b.end());
+  const size_t count_at = size_t(it - b.begin()) + type.size() + 4;  // after the value's u32 size
+  const uint32_t leaves = 1u << 30;
+  std::memcpy(&b[count_at], &leaves, 4);
+  put_bytes(dir.file("forged.vdb"), b);
+  require_error(read_vdb(dir.file("forged.vdb")), ErrorCode::InvalidArgument,
+                {"forged.vdb", "delayed-load metadata", "claims 68719476736 bytes"});
+}
+
+// A root child repeated (or out of order) would replace an earlier one in the root's table and leak it.
+TEST_CASE("fuzz regression: a .vdb whose root children repeat an origin is refused", "[robust][fuzz][vdb]") {
+  test::ScratchDir dir("robust_vdb_root");
+  volume_internal::ensure_openvdb();
+  auto grid = LabelGrid::create(uint8_t(0));
+  grid->setName("labels");
+  grid->tree().setValue(openvdb::Coord(3, 3, 3), uint8_t(180));
+  grid->tree().setValue(openvdb::Coord(4100, 3, 3), uint8_t(180));  // a second root child at (4096,0,0)
+  openvdb::io::File f(dir.file("two.vdb"));
+  f.setCompression(openvdb::io::COMPRESS_NONE);  // no compressed bytes that could hold the pattern below
+  f.write({grid});
+  f.close();
+  REQUIRE(read_vdb(dir.file("two.vdb")).ok());
+  auto b = file_bytes(dir.file("two.vdb"));
+  const int32_t second[3] = {4096, 0, 0};
+  const auto* p = reinterpret_cast<const uint8_t*>(second);
+  auto it = std::search(b.begin(), b.end(), p, p + 12);
+  REQUIRE(it != b.end());
+  std::memset(&*it, 0, 4);  // now (0,0,0), the first child's origin
+  put_bytes(dir.file("repeated.vdb"), b);
+  require_error(read_vdb(dir.file("repeated.vdb")), ErrorCode::InvalidArgument,
+                {"repeated.vdb", "root child origin", "out of order or repeated"});
 }
