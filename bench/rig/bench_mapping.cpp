@@ -1,17 +1,22 @@
 // bench_mapping: accuracy and speed of the posed -> rest mapping (sphere, hull, inverse).
 //
-// Accuracy: the ground truth pushes every rest-pose voxel (2 x 2 x 2 sub-voxel points) through the forward
-// deformation into a posed grid (splat, nearest point per posed voxel; holes inside the posed body filled
-// from their nearest written neighbours), then
+// Accuracy: the ground truth pushes every rest-pose voxel (N x N x N sub-voxel points, --splat N, default 2)
+// through the forward deformation into a posed grid (splat, nearest point per posed voxel; holes inside the
+// posed body filled from their nearest written neighbours; folds — posed voxels reached from rest points
+// more than 3 voxels apart — keep the nearest label of each of two sheets), then
 // slice label images through the posed body are compared pixel by pixel, inside the posed body, with the
 // labels each method samples. Speed: GPU milliseconds (timestamps) of the mapping pass for a 512 x 512
 // slice of points, median of --runs.
 //
 //   bench_mapping [--body phantom:2|DIR|FILE.vdb] [--rig phantom|RIG.gltf] [--runs N (0: no timing)]
-//                 [--slices N] [--spacing-mm MM (record_grid node spacing)] [--json]
+//                 [--slices N] [--spacing-mm MM (record_grid node spacing)] [--splat N] [--case NAME] [--json]
 #include <algorithm>
+#include <atomic>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -35,6 +40,9 @@ struct Options {
   int runs = 15;
   int slices = 5;  // per axis
   double spacing_mm = -1.0;  // record_grid node spacing (mm); < 0: the mapping's default
+  std::string only;  // --case NAME: that case only
+  InverseOptions inverse;  // --candidates, --iterations, --newton
+  int splat = 2;  // ground truth: splat x splat x splat points per rest voxel
   bool json = false;
 };
 
@@ -50,6 +58,10 @@ struct PosedGrid {
   double voxel = 1.0;
   glm::dvec3 origin{0.0};  // world of index (0,0,0) of the body grid (shared lattice)
   std::vector<uint8_t> label;
+  // Folds: where rest points far apart (> kFoldVoxels) land in one posed voxel, the deformation is not
+  // one-to-one and each sheet's tissue is really there. `sheets[i]`: the labels of the nearest point of
+  // each of two sheets (the first sheet seen, the points far from it), 0 where a voxel has one sheet.
+  std::vector<std::array<uint8_t, 2>> sheets;
   size_t at(const glm::ivec3& i) const {
     return size_t(i.x - lo.x) + size_t(dims.x) * (size_t(i.y - lo.y) + size_t(dims.y) * size_t(i.z - lo.z));
   }
@@ -58,55 +70,96 @@ struct PosedGrid {
   }
 };
 
-PosedGrid splat(const LabelVolume& body, const RestMapper& mapper) {
+constexpr int kFoldVoxels = 3;
+
+PosedGrid splat(const LabelVolume& body, const RestMapper& mapper, int sub) {
   const IndexBox box = body.active_bbox();
   const double vox = body.voxel_mm();
   const glm::dvec3 origin = body.origin_mm();
-  // Each rest voxel is pushed as 2 x 2 x 2 sub-voxel points; a posed voxel takes the label of the point that
-  // lands nearest its centre (a plain one-point splat quantises twice — rest lattice, posed lattice — and
-  // disagrees with any exact sampling along every tissue boundary of a pose that is not lattice-aligned).
-  struct Hit {
-    glm::ivec3 index;
-    float dist;
-    uint8_t label;
+  auto posed_index = [&](const glm::dvec3& rest_index, glm::dvec3* frac) {
+    const glm::dvec3 f = (mapper.forward(body.index_to_world(rest_index)) - origin) / vox;
+    if (frac) *frac = f;
+    return glm::ivec3(glm::floor(f + 0.5));
   };
-  std::vector<std::vector<Hit>> per_z(size_t(box.dims().z));
+  // Pass 1: the posed box, from the voxel centres (sub-voxel points land within a stretched voxel of them).
+  std::vector<std::pair<glm::ivec3, glm::ivec3>> slab_box(size_t(box.dims().z), {glm::ivec3(1 << 30), glm::ivec3(-(1 << 30))});
   tbb::parallel_for(box.min.z, box.max.z + 1, [&](int k) {
-    auto& out = per_z[size_t(k - box.min.z)];
+    auto& [lo, hi] = slab_box[size_t(k - box.min.z)];
+    for (int j = box.min.y; j <= box.max.y; ++j)
+      for (int i = box.min.x; i <= box.max.x; ++i) {
+        if (!body.label_at({i, j, k})) continue;
+        const glm::ivec3 idx = posed_index(glm::dvec3(i, j, k), nullptr);
+        lo = glm::min(lo, idx);
+        hi = glm::max(hi, idx);
+      }
+  });
+  glm::ivec3 lo(1 << 30), hi(-(1 << 30));
+  for (const auto& [l, h] : slab_box) {
+    lo = glm::min(lo, l);
+    hi = glm::max(hi, h);
+  }
+  PosedGrid g;
+  g.lo = lo - 4;
+  g.dims = hi - lo + 9;
+  g.voxel = vox;
+  g.origin = origin;
+  const size_t n = size_t(g.dims.x) * g.dims.y * g.dims.z;
+  // Pass 2: each rest voxel as sub^3 sub-voxel points; a posed voxel takes the label of the point that
+  // lands nearest its centre (a plain one-point splat quantises twice — rest lattice, posed lattice — and
+  // disagrees with any exact sampling along every tissue boundary of a pose that is not lattice-aligned;
+  // denser points bring the truth closer to the label at the exact preimage). A point only reaches posed
+  // voxel centres within its sub-cell's circumradius (sqrt(3)/2 of the point spacing): without that cap
+  // the outermost points, a half spacing inside the surface, would claim the posed voxels up to half a
+  // voxel beyond it, and the truth's body would be fatter than the deformed body by about a quarter voxel
+  // (counted against every method, since only the truth's body is compared). Holes the cap leaves in
+  // stretched regions are filled below. Per voxel and sheet, the nearest point is an atomic minimum of
+  // (distance bits << 8 | label); the first point's rest voxel (packed) defines sheet 0.
+  const double reach = 0.5 * std::sqrt(3.0) / double(sub) + 1e-6;
+  std::vector<std::atomic<uint64_t>> nearest(2 * n);
+  std::vector<std::atomic<int64_t>> first(n);
+  for (auto& a : nearest) a.store(~0ull, std::memory_order_relaxed);
+  for (auto& a : first) a.store(-1, std::memory_order_relaxed);
+  const glm::ivec3 rd = box.dims();
+  tbb::parallel_for(box.min.z, box.max.z + 1, [&](int k) {
     for (int j = box.min.y; j <= box.max.y; ++j)
       for (int i = box.min.x; i <= box.max.x; ++i) {
         const uint8_t l = body.label_at({i, j, k});
         if (!l) continue;
-        for (int sub = 0; sub < 8; ++sub) {
-          const glm::dvec3 off((sub & 1) ? 0.25 : -0.25, (sub & 2) ? 0.25 : -0.25, (sub & 4) ? 0.25 : -0.25);
-          const glm::dvec3 p = mapper.forward(body.index_to_world(glm::dvec3(i, j, k) + off));
-          const glm::dvec3 f = (p - origin) / vox;
-          const glm::ivec3 idx(glm::floor(f + 0.5));
-          out.push_back({idx, float(glm::length(f - glm::dvec3(idx))), l});
-        }
+        const int64_t rest_key = int64_t(i - box.min.x) + int64_t(rd.x) * (int64_t(j - box.min.y) + int64_t(rd.y) * (k - box.min.z));
+        for (int sz = 0; sz < sub; ++sz)
+          for (int sy = 0; sy < sub; ++sy)
+            for (int sx = 0; sx < sub; ++sx) {
+              const glm::dvec3 off = (glm::dvec3(sx, sy, sz) + 0.5) / double(sub) - 0.5;
+              glm::dvec3 f;
+              const glm::ivec3 idx = posed_index(glm::dvec3(i, j, k) + off, &f);
+              const double dist = glm::length(f - glm::dvec3(idx));
+              if (dist > reach || !g.in(idx)) continue;
+              const size_t at = g.at(idx);
+              int64_t expected = -1;
+              first[at].compare_exchange_strong(expected, rest_key, std::memory_order_relaxed);
+              const int64_t ref = expected < 0 ? rest_key : expected;
+              const glm::ivec3 r0(int(ref % rd.x), int((ref / rd.x) % rd.y), int(ref / (int64_t(rd.x) * rd.y)));
+              const glm::ivec3 d = glm::abs(glm::ivec3(i, j, k) - box.min - r0);
+              const int sheet = std::max({d.x, d.y, d.z}) > kFoldVoxels ? 1 : 0;
+              const float dist_f = float(dist);
+              uint32_t bits;
+              std::memcpy(&bits, &dist_f, 4);
+              const uint64_t key = (uint64_t(bits) << 8) | l;
+              auto& slot = nearest[2 * at + size_t(sheet)];
+              uint64_t cur = slot.load(std::memory_order_relaxed);
+              while (key < cur && !slot.compare_exchange_weak(cur, key, std::memory_order_relaxed)) {
+              }
+            }
       }
   });
-  glm::ivec3 lo(1 << 30), hi(-(1 << 30));
-  for (auto& v : per_z)
-    for (auto& h : v) {
-      lo = glm::min(lo, h.index);
-      hi = glm::max(hi, h.index);
-    }
-  PosedGrid g;
-  g.lo = lo - 2;
-  g.dims = hi - lo + 5;
-  g.voxel = vox;
-  g.origin = origin;
-  g.label.assign(size_t(g.dims.x) * g.dims.y * g.dims.z, 0);
-  std::vector<float> best(g.label.size(), 1e30f);
-  for (auto& v : per_z)
-    for (auto& h : v) {
-      const size_t at = g.at(h.index);
-      if (h.dist < best[at]) {
-        best[at] = h.dist;
-        g.label[at] = h.label;
-      }
-    }
+  g.label.assign(n, 0);
+  g.sheets.assign(n, {0, 0});
+  for (size_t at = 0; at < n; ++at) {
+    const uint64_t a = nearest[2 * at].load(), b = nearest[2 * at + 1].load();
+    const uint64_t m = std::min(a, b);
+    if (m != ~0ull) g.label[at] = uint8_t(m & 0xff);
+    if (a != ~0ull && b != ~0ull) g.sheets[at] = {uint8_t(a & 0xff), uint8_t(b & 0xff)};
+  }
   // Holes: an unwritten voxel with written neighbours on most sides takes its nearest written neighbour's
   // label (face neighbours first, then edges, then corners). Two passes close the cracks a stretch opens.
   for (int pass = 0; pass < 2; ++pass) {
@@ -156,18 +209,26 @@ std::vector<Plane> planes_of(const PosedGrid& g, int n) {
 
 struct Agreement {
   uint64_t inside = 0, same = 0;
+  uint64_t folded = 0;         // compared pixels in a fold (two sheets landed there)
+  uint64_t folded_differ = 0;  // of those, the pixels whose label differs from the nearest point's
+  uint64_t fold_tolerant = 0;  // same, or in a fold with either sheet's label
+  // Of the differing pixels: the mapping found no rest point (reads air); it found one whose forward image
+  // misses the pixel by more than 0.25 voxel; it found an exact one (a preimage with another label).
+  uint64_t differ_air = 0, differ_inexact = 0, differ_exact = 0;
   double percent() const { return inside ? 100.0 * double(same) / double(inside) : 0.0; }
+  double fold_tolerant_percent() const { return inside ? 100.0 * double(fold_tolerant) / double(inside) : 0.0; }
 };
 
 // Labels sampled through the GPU mapping at every lattice point of each plane, compared inside the posed
 // body. grid_stride > 0: the plane goes through record_grid as a lattice with that node stride.
 Result<Agreement> compare(gpu::Context& ctx, RigPointMapping& gpu_map, const LabelVolume& body, const PosedGrid& g,
-                          const std::vector<Plane>& planes, uint32_t grid_stride = 0) {
+                          const std::vector<Plane>& planes, const RestMapper& forward, uint32_t grid_stride = 0) {
   Agreement a;
   for (const Plane& pl : planes) {
     const int u = (pl.axis + 1) % 3, v = (pl.axis + 2) % 3;
     std::vector<glm::vec4> pts;
     std::vector<uint8_t> truth;
+    std::vector<std::array<uint8_t, 2>> sheets;
     for (int jv = g.lo[v]; jv < g.lo[v] + g.dims[v]; ++jv)
       for (int ju = g.lo[u]; ju < g.lo[u] + g.dims[u]; ++ju) {
         glm::ivec3 idx(0);
@@ -175,6 +236,7 @@ Result<Agreement> compare(gpu::Context& ctx, RigPointMapping& gpu_map, const Lab
         idx[u] = ju;
         idx[v] = jv;
         truth.push_back(g.label[g.at(idx)]);  // 0: outside the posed body, not compared
+        sheets.push_back(g.sheets[g.at(idx)]);
         pts.emplace_back(glm::vec3(g.origin + g.voxel * glm::dvec3(idx)), 0.0f);
       }
     const PointGrid lattice{.dims = {uint32_t(g.dims[u]), uint32_t(g.dims[v]), 1u},
@@ -184,7 +246,27 @@ Result<Agreement> compare(gpu::Context& ctx, RigPointMapping& gpu_map, const Lab
     for (size_t i = 0; i < pts.size(); ++i) {
       if (!truth[i]) continue;
       ++a.inside;
-      a.same += body.label_at_world(glm::dvec3((*mapped)[i])) == truth[i];
+      const uint8_t got = body.label_at_world(glm::dvec3((*mapped)[i]));
+      const bool same = got == truth[i];
+      const bool folded = sheets[i][1] != 0;
+      a.same += same;
+      a.folded += folded;
+      a.folded_differ += folded && !same;
+      a.fold_tolerant += same || (folded && (got == sheets[i][0] || got == sheets[i][1]));
+      if (!same) {
+        const glm::vec4 q = (*mapped)[i];
+        if (q.w <= 0.0f) {
+          ++a.differ_air;
+          if (std::getenv("SVX_DIAG") && a.differ_air % 50 == 1) {
+            auto cpu = forward.map(glm::dvec3(pts[i]));
+            std::fprintf(stderr, "air: plane %d/%d p=(%.1f,%.1f,%.1f) truth %u cpu %s\n", pl.axis, pl.index, pts[i].x,
+                         pts[i].y, pts[i].z, truth[i], cpu ? "found" : "air");
+          }
+        } else {
+          const double miss = glm::length(forward.forward(glm::dvec3(q)) - glm::dvec3(pts[i])) / g.voxel;
+          (miss > 0.25 ? a.differ_inexact : a.differ_exact)++;
+        }
+      }
     }
   }
   return a;
@@ -246,7 +328,7 @@ int run(const Options& o) {
   auto rig = load_rig_spec(o.rig);
   if (!rig) return std::fprintf(stderr, "bench_mapping: %s\n", rig.error().message.c_str()), 1;
   const auto t0 = std::chrono::steady_clock::now();
-  auto posed = PosedBody::create(*body, std::move(*rig));
+  auto posed = PosedBody::create(*body, std::move(*rig), {.inverse = o.inverse});
   if (!posed) return std::fprintf(stderr, "bench_mapping: %s\n", posed.error().message.c_str()), 1;
   const double field_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto ctx = gpu::Context::create();
@@ -268,7 +350,9 @@ int run(const Options& o) {
   out["rig"] = o.rig;
   out["device"] = ctx->info().name;
   out["ownership_field_s"] = field_s;
+  out["splat_points_per_axis"] = o.splat;
   for (const Case& c : cases) {
+    if (!o.only.empty() && c.name != o.only) continue;
     auto pose = load_pose_spec(c.pose);
     if (!pose) return std::fprintf(stderr, "bench_mapping: %s\n", pose.error().message.c_str()), 1;
     const BreathState breath{.phase = c.breath_phase,
@@ -277,7 +361,7 @@ int run(const Options& o) {
       return std::fprintf(stderr, "bench_mapping: %s\n", st.error().message.c_str()), 1;
     auto inverse = posed->mapper(MappingMode::Inverse);
     if (!inverse) return std::fprintf(stderr, "bench_mapping: %s\n", inverse.error().message.c_str()), 1;
-    const PosedGrid truth = splat(*body, *inverse);
+    const PosedGrid truth = splat(*body, *inverse, o.splat);
     const auto planes = planes_of(truth, o.slices);
     nlohmann::json row;
     for (MappingMode m : {MappingMode::Sphere, MappingMode::Hull, MappingMode::Inverse}) {
@@ -285,23 +369,39 @@ int run(const Options& o) {
       if (!mapper) return std::fprintf(stderr, "bench_mapping: %s\n", mapper.error().message.c_str()), 1;
       if (Status st = (*gpu_map)->set(*mapper); !st)
         return std::fprintf(stderr, "bench_mapping: %s\n", st.error().message.c_str()), 1;
-      auto agree = compare(*ctx, **gpu_map, *body, truth, planes);
+      auto agree = compare(*ctx, **gpu_map, *body, truth, planes, *inverse);
       if (!agree) return std::fprintf(stderr, "bench_mapping: %s\n", agree.error().message.c_str()), 1;
-      row[std::string(mapping_mode_name(m))] = {{"agreement_percent", agree->percent()}, {"pixels", agree->inside}};
+      auto agreement_json = [](const Agreement& ag) {
+        return nlohmann::json{{"agreement_percent", ag.percent()},
+                              {"pixels", ag.inside},
+                              {"fold_pixels", ag.folded},
+                              {"fold_pixels_differing", ag.folded_differ},
+                              {"differing_pixels", ag.inside - ag.same},
+                              {"fold_tolerant_agreement_percent", ag.fold_tolerant_percent()},
+                              {"differing_air", ag.differ_air},
+                              {"differing_inexact", ag.differ_inexact},
+                              {"differing_exact", ag.differ_exact}};
+      };
+      row[std::string(mapping_mode_name(m))] = agreement_json(*agree);
       auto print = [&](const char* method, const Agreement& ag) {
         if (o.json) return;
-        std::printf("%-15s %-12s agreement %6.2f %% of %llu pixels\n", c.name.c_str(), method, ag.percent(),
-                    static_cast<unsigned long long>(ag.inside));
+        std::printf("%-15s %-12s agreement %6.2f %% of %llu pixels; %llu differ, %llu of them in folds (%llu fold "
+                    "pixels); fold-tolerant %6.2f %%; differing: %llu air, %llu inexact, %llu exact\n",
+                    c.name.c_str(), method, ag.percent(), static_cast<unsigned long long>(ag.inside),
+                    static_cast<unsigned long long>(ag.inside - ag.same),
+                    static_cast<unsigned long long>(ag.folded_differ), static_cast<unsigned long long>(ag.folded),
+                    ag.fold_tolerant_percent(), static_cast<unsigned long long>(ag.differ_air),
+                    static_cast<unsigned long long>(ag.differ_inexact), static_cast<unsigned long long>(ag.differ_exact));
         std::fflush(stdout);
       };
       print(std::string(mapping_mode_name(m)).c_str(), *agree);
       if (m != MappingMode::Inverse) continue;
       // The lattice path (record_grid) at the node spacing the mapping asks for.
       const uint32_t stride = std::max(1u, uint32_t(std::lround((*gpu_map)->grid_spacing_mm() / truth.voxel)));
-      auto agree_grid = compare(*ctx, **gpu_map, *body, truth, planes, stride);
+      auto agree_grid = compare(*ctx, **gpu_map, *body, truth, planes, *inverse, stride);
       if (!agree_grid) return std::fprintf(stderr, "bench_mapping: %s\n", agree_grid.error().message.c_str()), 1;
-      row["inverse_grid"] = {{"agreement_percent", agree_grid->percent()}, {"pixels", agree_grid->inside},
-                             {"stride", stride}};
+      row["inverse_grid"] = agreement_json(*agree_grid);
+      row["inverse_grid"]["stride"] = stride;
       print("inverse_grid", *agree_grid);
       if (o.runs > 0) {
         for (double width : {0.0, 192.0}) {  // the whole body; a probe-sized field through the trunk
@@ -347,8 +447,13 @@ int main(int argc, char** argv) {
     else if (a == "--runs") o.runs = std::max(0, std::stoi(next()));  // 0: accuracy only
     else if (a == "--slices") o.slices = std::max(1, std::stoi(next()));
     else if (a == "--json") o.json = true;
+    else if (a == "--case") o.only = next();
+    else if (a == "--candidates") o.inverse.max_candidates = std::stoi(next());
+    else if (a == "--iterations") o.inverse.iterations = std::stoi(next());
+    else if (a == "--newton") o.inverse.newton_steps = std::stoi(next());
+    else if (a == "--splat") o.splat = std::clamp(std::stoi(next()), 1, 6);
     else {
-      std::fprintf(stderr, "usage: bench_mapping [--body SPEC] [--rig SPEC] [--runs N] [--slices N] [--spacing-mm MM] [--json]\n");
+      std::fprintf(stderr, "usage: bench_mapping [--body SPEC] [--rig SPEC] [--runs N] [--slices N] [--spacing-mm MM] [--splat N] [--case NAME] [--json]\n");
       return 2;
     }
   }
