@@ -163,6 +163,11 @@ int run_sim(const SimOptions& o) {
     }
     auto pool = gpu::CommandPool::create(ctx, false);
     auto fence = gpu::Fence::create(ctx, true);
+    // --bench: GPU timestamps of the frame's draw (3D view + panels) and its ImGui pass.
+    gpu::TimestampPool frame_timer;
+    if (o.bench) {
+      if (auto t = gpu::TimestampPool::create(ctx, 2)) frame_timer = std::move(*t);
+    }
     auto acquired = gpu::create_semaphore(ctx);
     auto rendered = gpu::create_semaphore(ctx);
     if (!pool || !fence || !acquired || !rendered) return report(fail(ErrorCode::Internal, "sim: sync objects"));
@@ -228,6 +233,7 @@ int run_sim(const SimOptions& o) {
     double last_frame_ms = 0, last_scan_ms = 0, last_render_ms = 0, last_rig_ms = 0, last_place_ms = 0;
     std::vector<double> place_ms;
     std::map<std::string, std::vector<double>> stage_ms;
+    std::map<std::string, std::vector<double>> part_ms;  // the render + present time, by part
     std::optional<UltrasoundFrame> last_frame;
 
     for (int frame = 0; !quit && !glfwWindowShouldClose(w.window); ++frame) {
@@ -353,6 +359,12 @@ int run_sim(const SimOptions& o) {
       const auto t1 = std::chrono::steady_clock::now();
       const ProbePlacement at = pc.placement(*body, rig.get());
       const auto t_placed = std::chrono::steady_clock::now();
+      // Layout: 3D view on the left, B-mode (top) and label slice (bottom) panels on the right. The scan
+      // is converted at the B-mode panel's size, so it is shown pixel for pixel (not resampled).
+      const uint32_t W = swapchain.extent.width, H = swapchain.extent.height;
+      const uint32_t pw = std::min(W / 3, H / 2);
+      probe.image_width = o.scan_width > 0 ? uint32_t(o.scan_width) : std::clamp(pw, 16u, kMaxImageSide);
+      probe.image_height = o.scan_height > 0 ? uint32_t(o.scan_height) : std::clamp(H / 2, 16u, kMaxImageSide);
       auto us = scanner->scan(probe, at, {.read_envelope = false});
       if (us) {
         scan_error.clear();
@@ -371,9 +383,6 @@ int run_sim(const SimOptions& o) {
       }
       const auto t2 = std::chrono::steady_clock::now();
 
-      // Layout: 3D view on the left, B-mode (top) and label slice (bottom) panels on the right.
-      const uint32_t W = swapchain.extent.width, H = swapchain.extent.height;
-      const uint32_t pw = std::min(W / 3, H / 2);
       render::Scene scene;
       if (rig) rig->fill(*meshes, scene);
       else meshes->fill(scene);
@@ -445,18 +454,24 @@ int run_sim(const SimOptions& o) {
       if (!status_line.empty()) ImGui::TextWrapped("%s", status_line.c_str());
       ImGui::End();
       ImGui::Render();
+      const auto t_ui = std::chrono::steady_clock::now();
 
       uint32_t index = 0;
       VkResult ar = vkAcquireNextImageKHR(w.device, swapchain.handle, UINT64_MAX, acquired->handle(), VK_NULL_HANDLE, &index);
       if (ar == VK_ERROR_OUT_OF_DATE_KHR) continue;
+      const auto t_acquired = std::chrono::steady_clock::now();
       (void)fence->reset();
       vkResetCommandBuffer(cmd, 0);
       VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
       vkBeginCommandBuffer(cmd, &bi);
+      if (frame_timer) frame_timer.reset(cmd);
+      const uint32_t draw_scope = frame_timer ? frame_timer.begin(cmd, "draw") : 0;
       if (rig) {
         if (Status s = rig->record_skin(cmd); !s) return report(s.error());
       }
       if (Status s = renderer->record(cmd, target, index, scene, orbit.camera()); !s) return report(s.error());
+      if (frame_timer) frame_timer.end(cmd, draw_scope);
+      const uint32_t ui_scope = frame_timer ? frame_timer.begin(cmd, "imgui") : 0;
       VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
       rp.renderPass = ui_pass->handle();
       rp.framebuffer = ui_fbs[index].handle();
@@ -464,6 +479,7 @@ int run_sim(const SimOptions& o) {
       vkCmdBeginRenderPass(cmd, &rp, VK_SUBPASS_CONTENTS_INLINE);
       ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
       vkCmdEndRenderPass(cmd);
+      if (frame_timer) frame_timer.end(cmd, ui_scope);
       const bool shoot = !shots.empty() && swapchain.transfer_src;
       gpu::Image shot_image;
       if (shoot) {
@@ -497,6 +513,7 @@ int run_sim(const SimOptions& o) {
                              frame));
         return report(fail(ErrorCode::Internal, "vkQueueSubmit of frame ", frame, " failed (VkResult ", int(r), ")"));
       }
+      const auto t_submitted = std::chrono::steady_clock::now();
       VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
       pi.waitSemaphoreCount = 1;
       pi.pWaitSemaphores = &ren;
@@ -504,6 +521,7 @@ int run_sim(const SimOptions& o) {
       pi.pSwapchains = &swapchain.handle;
       pi.pImageIndices = &index;
       vkQueuePresentKHR(w.queue, &pi);
+      const auto t_presented = std::chrono::steady_clock::now();
       if (!shots.empty()) {
         if (!shoot) return report(fail(ErrorCode::Unsupported, "sim: the swapchain cannot be read (no TRANSFER_SRC)"));
         (void)fence->wait();
@@ -534,6 +552,17 @@ int run_sim(const SimOptions& o) {
         rig_ms.push_back(last_rig_ms);
         place_ms.push_back(last_place_ms);
         for (const StageTime& st : last_stages) stage_ms[st.stage].push_back(st.gpu_ms);
+        auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+        part_ms["ui"].push_back(ms(t2, t_ui));
+        part_ms["acquire"].push_back(ms(t_ui, t_acquired));
+        part_ms["record_submit"].push_back(ms(t_acquired, t_submitted));
+        part_ms["present"].push_back(ms(t_submitted, t_presented));
+        part_ms["wait"].push_back(ms(t_presented, t3));
+        if (frame_timer) {
+          if (auto gt = frame_timer.read()) {
+            for (const gpu::StageTiming& g : *gt) part_ms["gpu_" + g.label].push_back(g.ms);
+          }
+        }
       }
     }
     vkDeviceWaitIdle(w.device);
@@ -545,6 +574,7 @@ int run_sim(const SimOptions& o) {
       j["msaa"] = int(renderer->samples());
       j["skin_triangles"] = meshes->skin().triangle_count();
       j["lines"] = probe.lines;
+      j["scan_image"] = {probe.image_width, probe.image_height};
       j["frames_measured"] = frame_ms.size();
       j["median_frame_ms"] = median(frame_ms);
       j["fps"] = 1000.0 / std::max(median(frame_ms), 1e-9);
@@ -553,6 +583,9 @@ int run_sim(const SimOptions& o) {
       j["median_pose_map_ms"] = median(rig_ms);
       j["median_probe_place_ms"] = median(place_ms);  // part of median_scan_ms
       for (const auto& [stage, v] : stage_ms) j["median_gpu_ms"][stage] = median(v);
+      // Parts of median_render_present_ms: ImGui frame, swapchain acquire, record + submit, present call,
+      // the wait for the frame's fence (the device drawing it; screenshots too).
+      for (const auto& [part, v] : part_ms) j["median_render_parts_ms"][part] = median(v);
       if (rig) {
         j["rig"] = rig->posed().rig().name;
         j["pose"] = rig->pose().name;

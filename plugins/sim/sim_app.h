@@ -17,6 +17,7 @@ struct SimOptions {
   int width = 1280, height = 720;
   int msaa = 0;  // 1, 2 or 4 samples; 0: 1 on a CPU device (llvmpipe: 4x doubles the raster time), else 4
   size_t skin_triangles = 60'000;  // display skin budget (decimated marching-cubes skin)
+  int scan_width = 0, scan_height = 0;  // B-mode image pixels; 0: the B-mode panel's size
   bool tissues = true;
   bool bench = false;           // print frame-time medians as JSON at exit
 };

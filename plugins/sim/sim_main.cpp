@@ -1,5 +1,6 @@
 // sonovox-sim [BODY] [--rig R] [--pose P] [--mapping M] [--breathing] [--breath-period S] [--replay input.txt] [--screenshot out.png --frames N] [--size W,H]
 //             [--msaa 1|2|4 (default: 1 on a CPU device, 4 on a GPU)] [--skin-triangles N] [--no-tissues] [--bench]
+//             [--scan-image W,H (B-mode image pixels; default: the B-mode panel's size)]
 // (`sonovox sim ...` runs this program.)
 #include <cstdlib>
 #include <exception>
@@ -34,12 +35,15 @@ int sim_main(int argc, char** argv) {
       ok = value(v) && std::sscanf(v.c_str(), "%d,%d", &o.width, &o.height) == 2 && o.width > 0 && o.height > 0;
     } else if (a == "--msaa") { ok = value(v) && ((o.msaa = std::atoi(v.c_str())) == 1 || o.msaa == 2 || o.msaa == 4); }
     else if (a == "--skin-triangles") { ok = value(v); o.skin_triangles = size_t(std::atol(v.c_str())); }
-    else if (a == "--no-tissues") o.tissues = false;
+    else if (a == "--scan-image") {
+      ok = value(v) && std::sscanf(v.c_str(), "%d,%d", &o.scan_width, &o.scan_height) == 2 && o.scan_width >= 16 &&
+           o.scan_height >= 16 && o.scan_width <= 4096 && o.scan_height <= 4096;
+    } else if (a == "--no-tissues") o.tissues = false;
     else if (a == "--bench") o.bench = true;
     else if (a == "--help" || a == "-h") {
       std::cout << "usage: sonovox sim [BODY] [--rig R] [--pose P] [--mapping sphere|hull|inverse] [--breathing] "
                    "[--breath-period S] [--replay input.txt] [--screenshot out.png --frames N] "
-                   "[--size W,H] [--msaa 1|2|4] [--skin-triangles N] [--no-tissues] [--bench]\n";
+                   "[--size W,H] [--msaa 1|2|4] [--skin-triangles N] [--scan-image W,H] [--no-tissues] [--bench]\n";
       return 0;
     } else if (a.rfind("--", 0) == 0) {
       std::cerr << "sonovox sim: unknown option '" << a << "'\n";
