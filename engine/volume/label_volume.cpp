@@ -211,6 +211,10 @@ uint8_t LabelVolume::label_at(const glm::ivec3& ijk) const {
 
 uint8_t LabelVolume::label_at_world(const glm::dvec3& p_mm) const {
   const glm::dvec3 ijk = glm::floor(world_to_index(p_mm) + 0.5);
+  // Far outside any grid (or not a number): air. Converting such an index to int is undefined behaviour
+  // (fuzz_capi, docs/RELIABILITY.md finding 10: svx_body_label_at at 6.9e178 mm).
+  constexpr double kFar = double(1 << 30);
+  if (!(std::abs(ijk.x) < kFar && std::abs(ijk.y) < kFar && std::abs(ijk.z) < kFar)) return 0;
   return label_at(glm::ivec3(ijk));
 }
 

@@ -1,4 +1,6 @@
 // LabelVolume built from slices: sparse storage (tiles for uniform blocks), counts, bbox, errors.
+#include <cmath>
+
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
 
@@ -51,6 +53,10 @@ TEST_CASE("from_slices stores exactly the labels it was given, with uniform bloc
   CHECK(v->voxel_mm() == 0.5);
   CHECK(v->origin_mm() == glm::dvec3(10, 20, 30));
   CHECK(v->label_at_world({10 + 0.5 * 20, 20 + 0.5 * 20, 30 + 0.5 * 20.2}) == 84);
+  // Far outside (beyond int indices) and non-finite points are air, not undefined behaviour (fuzz_capi).
+  CHECK(v->label_at_world({6.9e178, 20, 30}) == 0);
+  CHECK(v->label_at_world({10, -1e12, 30}) == 0);
+  CHECK(v->label_at_world({10, 20, std::nan("")}) == 0);
 }
 
 TEST_CASE("from_slices returns the first error and keeps nothing") {
