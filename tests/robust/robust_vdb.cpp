@@ -18,6 +18,14 @@ using namespace sonovox::robust;
 
 namespace {
 
+// A "labels" grid with label 180 at each voxel given.
+LabelGrid::Ptr labels_grid(std::initializer_list<openvdb::Coord> voxels) {
+  auto grid = LabelGrid::create(uint8_t(0));
+  grid->setName("labels");
+  for (const openvdb::Coord& c : voxels) grid->tree().setValue(c, uint8_t(180));
+  return grid;
+}
+
 void require_info_fails(const std::string& body, int code, std::initializer_list<std::string> fragments) {
   test::ScratchDir out("robust_vdb_out");
   require_cli_error(sonovox_cli("convert " + body + " " + out.file("copy.vdb")), code, fragments, out);
@@ -62,9 +70,7 @@ TEST_CASE(".vdb of the wrong grid type: an int32 grid is refused too", "[robust]
 TEST_CASE(".vdb with a non-uniform transform is Unsupported (exit 5)", "[robust][vdb]") {
   test::ScratchDir dir("robust_vdb_transform");
   volume_internal::ensure_openvdb();
-  auto grid = LabelGrid::create(uint8_t(0));
-  grid->setName("labels");
-  grid->tree().setValue(openvdb::Coord(0, 0, 0), uint8_t(180));
+  auto grid = labels_grid({openvdb::Coord(0, 0, 0)});
   grid->setTransform(openvdb::math::Transform::createLinearTransform(openvdb::math::Mat4d(
       openvdb::math::Mat4d(1, 0, 0, 0, 0, 2, 0, 0, 0, 0, 3, 0, 0, 0, 0, 1))));
   openvdb::io::File f(dir.file("stretched.vdb"));
@@ -89,9 +95,7 @@ TEST_CASE("truncated .vdb: the first half of a valid file is refused as unreadab
 TEST_CASE(".vdb with a broken tissue table in its metadata is refused naming the metadata", "[robust][vdb]") {
   test::ScratchDir dir("robust_vdb_meta");
   volume_internal::ensure_openvdb();
-  auto grid = LabelGrid::create(uint8_t(0));
-  grid->setName("labels");
-  grid->tree().setValue(openvdb::Coord(0, 0, 0), uint8_t(180));
+  auto grid = labels_grid({openvdb::Coord(0, 0, 0)});
   grid->insertMeta("sonovox_tissues_tsv", openvdb::StringMetadata("this is\tnot a tissue table\n"));
   openvdb::io::File f(dir.file("badmeta.vdb"));
   f.write({grid});
@@ -106,9 +110,7 @@ TEST_CASE(".vdb with a broken tissue table in its metadata is refused naming the
 TEST_CASE("fuzz regression: a .vdb delayed-load metadata entry claiming 2^30 leaves is refused", "[robust][fuzz][vdb]") {
   test::ScratchDir dir("robust_vdb_delayed");
   volume_internal::ensure_openvdb();
-  auto grid = LabelGrid::create(uint8_t(0));
-  grid->setName("labels");
-  grid->tree().setValue(openvdb::Coord(0, 0, 0), uint8_t(180));
+  auto grid = labels_grid({openvdb::Coord(0, 0, 0)});
   openvdb::io::DelayedLoadMetadata dl;
   dl.resizeMask(4);
   dl.resizeCompressedSize(4);
@@ -133,10 +135,7 @@ TEST_CASE("fuzz regression: a .vdb delayed-load metadata entry claiming 2^30 lea
 TEST_CASE("fuzz regression: a .vdb whose root children repeat an origin is refused", "[robust][fuzz][vdb]") {
   test::ScratchDir dir("robust_vdb_root");
   volume_internal::ensure_openvdb();
-  auto grid = LabelGrid::create(uint8_t(0));
-  grid->setName("labels");
-  grid->tree().setValue(openvdb::Coord(3, 3, 3), uint8_t(180));
-  grid->tree().setValue(openvdb::Coord(4100, 3, 3), uint8_t(180));  // a second root child at (4096,0,0)
+  auto grid = labels_grid({openvdb::Coord(3, 3, 3), openvdb::Coord(4100, 3, 3)});  // root children at 0 and 4096
   openvdb::io::File f(dir.file("two.vdb"));
   f.setCompression(openvdb::io::COMPRESS_NONE);  // no compressed bytes that could hold the pattern below
   f.write({grid});
