@@ -174,7 +174,7 @@ class Walker {
   }
   // A node mask of `n_bytes` bytes; returns its number of set bits and keeps the bits when `out` is given.
   uint32_t mask(uint32_t n_bytes, const char* what, std::vector<uint64_t>* out = nullptr) {
-    std::array<uint64_t, 512> words{};
+    std::array<uint64_t, 512> words;  // only the first n_bytes are read and counted
     bytes(words.data(), n_bytes, what);
     uint32_t on = 0;
     for (uint32_t i = 0; i < n_bytes / 8; ++i) on += uint32_t(std::popcount(words[i]));

@@ -172,3 +172,35 @@ TEST_CASE("sonovox sim under Xvfb: a failed allocation is shown and the window g
     CHECK(r.out.find("the Vulkan device was lost (VK_ERROR_DEVICE_LOST)") != std::string::npos);
   }
 }
+
+TEST_CASE("sonovox sim: the B-mode image is scan-converted at its panel's size unless --scan-image says otherwise",
+          "[vulkan][window]") {
+  // A bad size is refused before any window opens.
+  const CommandResult bad = run_command(cli() + " sim phantom --scan-image 8,8 2>&1");
+  INFO(bad.out);
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.out.find("bad or missing value for --scan-image") != std::string::npos);
+  require_xvfb();
+  auto bench = [](const std::string& args) {
+    return run_command("SONOVOX_VALIDATION=1 timeout 300 xvfb-run -a -s '-screen 0 1024x768x24' sh -c '" + cli() +
+                       " sim phantom --no-tissues --size 640,400 --msaa 1 --frames 5 --bench " + args +
+                       " 2>/dev/null; echo exit=$?'");
+  };
+  const CommandResult panel = bench(""), fixed = bench("--scan-image 300,240");
+  INFO(panel.out << "\n" << fixed.out);
+  CHECK(panel.out.find("exit=0") != std::string::npos);
+  CHECK(fixed.out.find("exit=0") != std::string::npos);
+  // The B-mode panel of a 640 x 400 window is min(640/3, 400/2) = 200 wide and 400/2 = 200 high.
+  auto image = [](const std::string& out) {
+    const size_t at = out.find("\"scan_image\"");
+    if (at == std::string::npos) return std::string();
+    const size_t open = out.find('[', at), close = out.find(']', at);
+    std::string v = out.substr(open + 1, close - open - 1);
+    std::string compact;
+    for (char c : v)
+      if (c != ' ' && c != '\n') compact += c;
+    return compact;
+  };
+  CHECK(image(panel.out) == "200,200");
+  CHECK(image(fixed.out) == "300,240");
+}
