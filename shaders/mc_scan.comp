@@ -1,5 +1,5 @@
 #version 460
-// Marching cubes, pass 2: exclusive prefix sums of the per-block counts (one invocation; the block
+// Marching cubes, pass 2: exclusive prefix sums of the per-pair counts (one invocation; the pair
 // count is a few hundred thousand, a few milliseconds even on lavapipe), totals in the last pair.
 #extension GL_GOOGLE_include_directive : require
 #include "sonovox_shared.h"
@@ -11,12 +11,12 @@ layout(push_constant, std430) uniform Push { McPush pc; };
 
 void main() {
   uint v = 0u, t = 0u;
-  for (uint b = 0u; b < pc.block_count; ++b) {
+  for (uint b = 0u; b < pc.total; ++b) {
     offsets[b * 2u] = v;
     offsets[b * 2u + 1u] = t;
     v += counts[b * 2u];
     t += counts[b * 2u + 1u];
   }
-  offsets[pc.block_count * 2u] = v;
-  offsets[pc.block_count * 2u + 1u] = t;
+  offsets[pc.total * 2u] = v;
+  offsets[pc.total * 2u + 1u] = t;
 }

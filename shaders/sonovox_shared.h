@@ -173,44 +173,45 @@ struct TestSaxpyPush {
 };
 
 // --- mesh: marching cubes on the sparse grid (shaders/mc_*.comp, engine/mesh/mc_gpu.cpp) ---------
-// One invocation per cube block (8^3 cubes of the sparse grid's blocks, see engine/mesh/mesh_internal.h).
+// Work comes in "pairs": a cube block (8^3 cubes of the sparse grid's blocks, engine/mesh/mesh_internal.h)
+// and one surface through it — the skin (one pair per block) or a tissue label present in the block's
+// cube corners. One invocation per pair: its membership (body, or label == L) is loaded into 11 x 11 bit
+// rows along z, and a vertex's index is its pair's offset plus the bits set before its slot in the pair's
+// row masks. Pairs are ordered label by label, so every layer's vertices and triangles are contiguous.
 SVX_CONST(uint, kMcLocalSize, 32u);
-SVX_CONST(uint, kMcBindingNeighbors, 0u);   // uint, 27 per block: leaf index or kMcUniformBit | label
-SVX_CONST(uint, kMcBindingOwners, 1u);      // uint, 12 per block: 8 block indices of b + (i&1, i>>1&1, i>>2&1), b.xyz, 0
-SVX_CONST(uint, kMcBindingLeaves0, 2u);     // uint, 128 per leaf (4 labels a word), leaves [0, kMcLeavesPerBinding)
-SVX_CONST(uint, kMcBindingLeaves1, 3u);     // the leaves from kMcLeavesPerBinding on
-SVX_CONST(uint, kMcBindingTable, 4u);       // uint: kMcTableCounts, then 36 edges a case, then 8 words of wanted labels
-SVX_CONST(uint, kMcBindingCounts, 5u);      // uint, 2 per block: vertices, triangles
-SVX_CONST(uint, kMcBindingCubeMasks, 6u);   // uint, 32 per block: 512 bits "cube has triangles", 512 "owns vertices"
-SVX_CONST(uint, kMcBindingOffsets, 7u);     // uint, 2 per block + 2: exclusive prefix sums (last pair: totals)
-SVX_CONST(uint, kMcBindingKeys, 8u);        // uint per vertex: slot key inside its block (ascending per block)
-SVX_CONST(uint, kMcBindingVertices, 9u);    // McVertexGpu per vertex
-SVX_CONST(uint, kMcBindingTriangles, 10u);  // uint, 3 per triangle
-SVX_CONST(uint, kMcBindingKeys1, 11u);      // the keys of vertices from kMcKeysPerBinding on
-SVX_CONST(uint, kMcKeysPerBinding, 33554432u);  // 128 MiB of keys per binding
+SVX_CONST(uint, kMcBindingNeighbors, 0u);    // uint, 27 per block: leaf index or kMcUniformBit | label
+SVX_CONST(uint, kMcBindingOwners, 1u);       // uint, 12 per block: 8 block indices of b + (i&1, i>>1&1, i>>2&1), b.xyz, 0
+SVX_CONST(uint, kMcBindingLeaves0, 2u);      // labels: uint, 128 per leaf (4 labels a word); skin: 16 per leaf (bits)
+SVX_CONST(uint, kMcBindingLeaves1, 3u);      // labels: the leaves from kMcLeavesPerBinding on (skin: unused)
+SVX_CONST(uint, kMcBindingTable, 4u);        // uint: kMcTableCounts, then 36 edges a case
+SVX_CONST(uint, kMcBindingCounts, 5u);       // uint, 2 per pair: vertices, triangles
+SVX_CONST(uint, kMcBindingPairs, 6u);        // uint per pair: block | label << 24 (skin: label 0)
+SVX_CONST(uint, kMcBindingOffsets, 7u);      // uint, 2 per pair + 2: exclusive prefix sums (last pair: totals)
+SVX_CONST(uint, kMcBindingPrefix, 8u);       // uint, 32 per pair: rows' exclusive vertex counts, 16 bits each
+SVX_CONST(uint, kMcBindingRowMasks0, 9u);    // uint, 64 per pair: row x * 8 + y's owned edges, bit axis * 8 + z
+SVX_CONST(uint, kMcBindingRowMasks1, 10u);   // the masks of pairs from kMcPairsPerMaskBinding on
+SVX_CONST(uint, kMcBindingBlockPairs, 11u);  // labels: uint, n + 1 per block: first entry of the block's pairs
+SVX_CONST(uint, kMcBindingPairEntries, 12u); // labels: uint, label << 24 | pair, grouped by block
+SVX_CONST(uint, kMcBindingLayerBase, 13u);   // uint, 256: first vertex of each label's layer
+SVX_CONST(uint, kMcBindingPositions, 14u);   // float, 3 per vertex: world mm (chunk-bound)
+SVX_CONST(uint, kMcBindingNormals, 15u);     // float, 3 per vertex: unit outward normal (chunk-bound)
+SVX_CONST(uint, kMcBindingTriangles, 16u);   // uint, 3 per triangle: index in its layer (chunk-bound)
+SVX_CONST(uint, kMcBindingLabelSets, 17u);   // labels: uint, 8 per block: bit L = label L in the cube corners
+SVX_CONST(uint, kMcBindingCount, 18u);       // every mc pipeline's set has bindings 0 .. kMcBindingCount - 1
+SVX_CONST(uint, kMcPairsPerMaskBinding, 524288u);  // 128 MiB of row masks per binding (lavapipe's range)
 SVX_CONST(uint, kMcUniformBit, 0x80000000u);
 SVX_CONST(uint, kMcLeavesPerBinding, 262144u);  // 128 MiB of leaves per binding (lavapipe's range limit)
 SVX_CONST(uint, kMcTableEdges, 256u);           // start of the edge lists in the table buffer
-SVX_CONST(uint, kMcTableWanted, 256u + 256u * 36u);  // start of the wanted-label bits
+SVX_CONST(uint, kMcSpecSkin, 1u);               // specialization constant id: 1 skin, 0 labels
+SVX_CONST(uint, kMcSpecMaskSplit, 2u);          // specialization constant id: pair where masks1 starts
 SVX_CONST(float, kMcMinCrossing, 0.1f);  // vertices stay this far (in edge lengths) from cube corners
 
-struct McVertexGpu {
-  float px, py, pz;  // world mm
-  float nx, ny, nz;  // unit normal, outward
-  uint layer;        // 0 skin, else the label
-  uint pad0;
-};
-
 struct McPush {
-  DispatchBase dispatch;  // over the blocks of this launch
-  uint skin;              // 1: skin mode, 0: labels mode
-  uint first_block;       // block index of dispatch element 0
-  uint block_count;       // all blocks (the scan)
-  uint pad0;
-  uint vertex_offset;     // global index of element 0 of the vertex binding
+  DispatchBase dispatch;  // over the pairs (or blocks, for mc_labels) of this launch
+  uint first;             // pair (block) index of dispatch element 0
+  uint total;             // all pairs (the scan), or blocks
+  uint vertex_offset;     // global index of element 0 of the vertex bindings
   uint triangle_offset;   // global index of triangle 0 of the triangle binding
-  uint pad1;
-  uint pad2;
   vec4 origin_voxel;      // world origin (mm) of voxel (0,0,0)'s centre, voxel size (mm)
 };
 // --- end mesh ----------------------------------------------------------------------------------

@@ -4,6 +4,8 @@ all labels) and OpenVDB (tools::volumeToMesh skin), each measurement in its own 
 Prints a markdown table (seconds, triangles, peak RSS, ratio to the peer) and the raw JSON.
 
     python3 bench/mesh/bench_mesh.py [--body ../shared/austinman/1mm] [--build build-mesh] [--python PY]
+    python3 bench/mesh/bench_mesh.py --skin-rounds 5 ...   # the skin only: sonovox, OpenVDB and
+                                                           # vtkFlyingEdges3D alternating, medians
 
 PY is a Python with the `vtk` wheel (pip install vtk numpy); without it the VTK rows are skipped.
 """
@@ -19,6 +21,8 @@ ap = argparse.ArgumentParser()
 ap.add_argument("--body", default=str(root.parent / "shared/austinman/1mm"))
 ap.add_argument("--build", default=str(root / "build"))
 ap.add_argument("--python", default=sys.executable)
+ap.add_argument("--skin-rounds", type=int, default=0,
+                help="only the skin: this many alternating rounds of sonovox mc, OpenVDB and vtkFlyingEdges3D")
 a = ap.parse_args()
 exe = Path(a.build) / "bench" / "mesh" / "bench_mesh"
 
@@ -27,6 +31,39 @@ def run(cmd):
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
 
+
+def skin_rounds(n):
+    """Alternating rounds of the three skin meshers on a quiet machine; medians and their ratios."""
+    import statistics
+    with tempfile.TemporaryDirectory() as tmp:
+        raw = run([str(exe), a.body, "export-raw", f"{tmp}/labels.raw"])
+        dims = [str(d) for d in raw["dims"]]
+        fe = [a.python, str(Path(__file__).with_name("vtk_peers.py")), "flying-edges", f"{tmp}/labels.raw", *dims]
+        rounds = []
+        for i in range(n):
+            r = {"mc-skin": run([str(exe), a.body, "mc-skin"]), "openvdb-skin": run([str(exe), a.body, "openvdb-skin"]),
+                 "flying-edges": run(fe)}
+            rounds.append(r)
+            print(json.dumps(r), file=sys.stderr)
+    print("| round | sonovox mc skin s [GPU ms] | OpenVDB volumeToMesh s | vtkFlyingEdges3D s |\n|---|---|---|---|")
+    for i, r in enumerate(rounds):
+        print(f"| {i + 1} | {r['mc-skin']['seconds']:.3f} [{r['mc-skin']['gpu_ms']:.0f}] | "
+              f"{r['openvdb-skin']['seconds']:.3f} | {r['flying-edges']['seconds']:.3f} |")
+    med = {k: statistics.median(r[k]["seconds"] for r in rounds) for k in rounds[0]}
+    tri = {k: rounds[0][k]["triangles"] for k in rounds[0]}
+    print(f"| median | {med['mc-skin']:.3f} | {med['openvdb-skin']:.3f} | {med['flying-edges']:.3f} |")
+    faster = min(("openvdb-skin", "flying-edges"), key=lambda k: med[k])
+    print(f"\nsonovox / {faster} (the faster peer): {med['mc-skin'] / med[faster]:.2f}x; "
+          f"/ OpenVDB {med['mc-skin'] / med['openvdb-skin']:.2f}x, / vtkFlyingEdges3D "
+          f"{med['mc-skin'] / med['flying-edges']:.2f}x; triangles {tri['mc-skin']:,} vs vtkFlyingEdges3D "
+          f"{tri['flying-edges']:,} ({100 * (tri['mc-skin'] / tri['flying-edges'] - 1):+.3f} %), "
+          f"OpenVDB {tri['openvdb-skin']:,}; peak RSS MiB {rounds[0]['mc-skin']['peak_rss_bytes'] / 2**20:,.0f} / "
+          f"{rounds[0]['openvdb-skin']['peak_rss_bytes'] / 2**20:,.0f} / {rounds[0]['flying-edges']['peak_rss_bytes'] / 2**20:,.0f}")
+
+
+if a.skin_rounds:
+    skin_rounds(a.skin_rounds)
+    sys.exit(0)
 
 res = {}
 for r in ("mc-skin", "mc-all", "openvdb-skin", "mc-cpu-skin", "greedy-all", "cubes-count"):

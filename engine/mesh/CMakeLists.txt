@@ -4,8 +4,8 @@ get_filename_component(SONOVOX_MESH_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOL
 find_package(TinyGLTF REQUIRED)
 
 sonovox_add_shaders(TARGET sonovox_mesh_shaders
-  SOURCES ${SONOVOX_MESH_ROOT}/shaders/mc_count.comp ${SONOVOX_MESH_ROOT}/shaders/mc_scan.comp
-          ${SONOVOX_MESH_ROOT}/shaders/mc_emit_vertices.comp ${SONOVOX_MESH_ROOT}/shaders/mc_emit_triangles.comp)
+  SOURCES ${SONOVOX_MESH_ROOT}/shaders/mc_labels.comp ${SONOVOX_MESH_ROOT}/shaders/mc_count.comp
+          ${SONOVOX_MESH_ROOT}/shaders/mc_scan.comp ${SONOVOX_MESH_ROOT}/shaders/mc_emit.comp)
 
 add_library(sonovox_mesh STATIC
   surface_mesh.cpp
@@ -15,6 +15,7 @@ add_library(sonovox_mesh STATIC
   mc_bricks.cpp
   mc_cpu.cpp
   mc_gpu.cpp
+  mc_gpu_pairs.cpp
   mesh_io.cpp)
 target_include_directories(sonovox_mesh
   PUBLIC ${SONOVOX_MESH_ROOT}/engine/include

@@ -43,7 +43,7 @@ void add_shell(const openvdb::Coord& lo, const openvdb::Coord& hi, bool leaf, st
 
 }  // namespace
 
-BrickSet build_bricks(const LabelVolume& volume, bool skin) {
+BrickSet build_bricks(const LabelVolume& volume, bool skin, BrickLeaves leaf_storage) {
   const LabelTree& tree = volume.impl().grid->tree();
   BrickSet out;
   out.voxel_mm = volume.voxel_mm();
@@ -72,17 +72,22 @@ BrickSet build_bricks(const LabelVolume& volume, bool skin) {
   tbb::parallel_sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
 
-  // Leaf labels, OpenVDB's order inside a leaf (offset = x << 6 | y << 3 | z), inactive voxels as air.
-  out.leaf_labels.assign(leaves.size() * 128, 0u);
+  // Leaf voxels in OpenVDB's order inside a leaf (offset = x << 6 | y << 3 | z), inactive voxels as air.
+  out.leaves = uint32_t(leaves.size());
+  const bool bits = leaf_storage == BrickLeaves::Bits;
+  (bits ? out.leaf_bits : out.leaf_labels).assign(leaves.size() * (bits ? 16 : 128), 0u);
   std::vector<uint8_t> leaf_has_air(leaves.size()), leaf_has_body(leaves.size());
   tbb::parallel_for(size_t(0), leaves.size(), [&](size_t i) {
     const LabelLeaf& leaf = *leaves[i];
+    const uint8_t* values = leaf.buffer().data();
+    const auto& mask = leaf.getValueMask();
     for (uint32_t off = 0; off < 512; ++off) {
-      const uint32_t v = leaf.isValueOn(off) ? leaf.getValue(off) : 0u;
-      out.leaf_labels[i * 128 + off / 4] |= v << ((off & 3) * 8);
+      const uint32_t v = mask.isOn(off) ? values[off] : 0u;
+      if (bits) out.leaf_bits[i * 16 + off / 32] |= uint32_t(v != 0) << (off & 31);
+      else out.leaf_labels[i * 128 + off / 4] |= v << ((off & 3) * 8);
     }
-    leaf_has_air[i] = !leaf.getValueMask().isOn();
-    leaf_has_body[i] = !leaf.getValueMask().isOff();
+    leaf_has_air[i] = !mask.isOn();
+    leaf_has_body[i] = !mask.isOff();
   });
 
   // 27 neighbours per candidate; in skin mode drop blocks whose window cannot hold both air and body.

@@ -38,14 +38,19 @@ struct BrickSet {
   std::vector<glm::ivec3> blocks;       // candidate cube blocks, sorted by (z, y, x)
   std::vector<uint32_t> neighbors;      // 27 per block: (dx+1) + 3 (dy+1) + 9 (dz+1)
   std::vector<uint32_t> owner_blocks;   // 8 per block: index of block b + (i&1, i>>1&1, i>>2&1) or UINT32_MAX
-  std::vector<uint32_t> leaf_labels;    // 128 words (512 labels, x fastest, 4 per word) per leaf
+  // Per leaf, OpenVDB's order inside a leaf (offset = x << 6 | y << 3 | z), inactive voxels as air:
+  std::vector<uint32_t> leaf_labels;    // BrickLeaves::Labels: 128 words (512 labels, 4 per word)
+  std::vector<uint32_t> leaf_bits;      // BrickLeaves::Bits: 16 words (bit offset & 31 of word offset >> 5: body)
+  uint32_t leaves = 0;
   double voxel_mm = 1.0;
   glm::dvec3 origin_mm{0.0};
-  uint32_t leaf_count() const { return uint32_t(leaf_labels.size() / 128); }
+  uint32_t leaf_count() const { return leaves; }
 };
+enum class BrickLeaves { Labels, Bits };
 // Candidate blocks: those whose window touches a leaf or crosses a tile's boundary; in skin mode only
-// those whose window holds both air and body.
-BrickSet build_bricks(const LabelVolume& volume, bool skin);
+// those whose window holds both air and body. `leaves` says how the leaves' voxels are stored (the
+// skin's GPU path reads membership bits only).
+BrickSet build_bricks(const LabelVolume& volume, bool skin, BrickLeaves leaves = BrickLeaves::Labels);
 // Label at local voxel (x, y, z) in [-1, 9] of cube block `block`.
 uint8_t brick_label(const BrickSet& bricks, uint32_t block, int x, int y, int z);
 
@@ -110,7 +115,7 @@ McMode make_mode(const LayerSelection& selection);
 // Tests only: when non-zero, the GPU mesher emits its outputs in chunks of at most this many bytes per
 // binding instead of the device's storage-buffer range (so small grids exercise the chunking).
 uint64_t& gpu_output_chunk_bytes_for_tests();
-// Tests only: when non-zero, the vertex index where the keys move to their second binding.
-uint32_t& gpu_key_split_for_tests();
+// Tests only: when non-zero, the pair where the GPU's row masks move to their second binding.
+uint32_t& gpu_mask_split_for_tests();
 
 }  // namespace sonovox::mesh_internal

@@ -1,5 +1,9 @@
-// Marching cubes in compute shaders against the CPU reference: same triangles, vertex positions within
-// 1e-4 voxel, on random label grids (skin and all tissues at once) and on the phantom. Validation on.
+// Marching cubes in compute shaders against the CPU reference: same triangles up to order, vertex
+// positions within 1e-4 voxel, on random label grids (skin and all tissues at once) and on the phantom. Validation on.
+#include <algorithm>
+#include <map>
+#include <numeric>
+
 #include <catch2/catch_test_macros.hpp>
 #include <glm/geometric.hpp>
 
@@ -13,7 +17,36 @@ using namespace sonovox;
 
 namespace {
 
-void require_same(const MeshSet& gpu, const MeshSet& cpu, double voxel_mm) {
+// A marching-cubes vertex sits on one grid edge: the two coordinates across it are whole voxels, the one
+// along it is 0.1-0.9 of the way. (x, y, z, axis) with the along-coordinate floored names the edge.
+std::array<int64_t, 4> edge_of(glm::vec3 p_mm, const glm::dvec3& origin_mm, double voxel_mm) {
+  const glm::dvec3 ijk = (glm::dvec3(p_mm) - origin_mm) / voxel_mm;
+  int axis = 0;
+  for (int a = 1; a < 3; ++a) {
+    if (std::abs(ijk[a] - std::round(ijk[a])) > std::abs(ijk[axis] - std::round(ijk[axis]))) axis = a;
+  }
+  std::array<int64_t, 4> e{};
+  for (int a = 0; a < 3; ++a) e[size_t(a)] = int64_t(a == axis ? std::floor(ijk[a]) : std::round(ijk[a]));
+  e[3] = axis;
+  return e;
+}
+
+// Triangles as sorted lists of vertex numbers in `to`, each rotated to start at its smallest (winding kept).
+std::vector<std::array<uint32_t, 3>> canonical(const std::vector<uint32_t>& indices, const std::vector<uint32_t>& to) {
+  std::vector<std::array<uint32_t, 3>> t;
+  for (size_t i = 0; i + 2 < indices.size(); i += 3) {
+    std::array<uint32_t, 3> a{to[indices[i]], to[indices[i + 1]], to[indices[i + 2]]};
+    std::rotate(a.begin(), std::min_element(a.begin(), a.end()), a.end());
+    t.push_back(a);
+  }
+  std::sort(t.begin(), t.end());
+  return t;
+}
+
+// Same layers, the same vertex on every crossed edge (positions and normals within 1e-4 voxel) and the
+// same triangles with the same winding, in whatever order either side emits them.
+void require_same(const MeshSet& gpu, const MeshSet& cpu, const LabelVolume& volume) {
+  const double voxel_mm = volume.voxel_mm();
   REQUIRE(gpu.layers.size() == cpu.layers.size());
   for (size_t i = 0; i < cpu.layers.size(); ++i) {
     const SurfaceMesh &g = gpu.layers[i], &c = cpu.layers[i];
@@ -21,14 +54,26 @@ void require_same(const MeshSet& gpu, const MeshSet& cpu, double voxel_mm) {
     CHECK(g.label == c.label);
     CHECK(g.name == c.name);
     REQUIRE(g.vertex_count() == c.vertex_count());
-    REQUIRE(g.indices == c.indices);  // same triangles, here even in the same order
-    size_t far = 0, normal_off = 0;
+    REQUIRE(g.indices.size() == c.indices.size());
+    std::map<std::array<int64_t, 4>, uint32_t> cpu_vertex;
     for (size_t v = 0; v < c.vertex_count(); ++v) {
-      far += glm::length(glm::dvec3(g.positions_mm[v]) - glm::dvec3(c.positions_mm[v])) > 1e-4 * voxel_mm;
-      normal_off += glm::length(g.normals[v] - c.normals[v]) > 1e-4f;
+      cpu_vertex.emplace(edge_of(c.positions_mm[v], volume.origin_mm(), voxel_mm), uint32_t(v));
     }
+    REQUIRE(cpu_vertex.size() == c.vertex_count());  // one vertex per edge and layer
+    std::vector<uint32_t> to_cpu(g.vertex_count()), identity(c.vertex_count());
+    std::iota(identity.begin(), identity.end(), 0u);
+    size_t unmatched = 0, far = 0, normal_off = 0;
+    for (size_t v = 0; v < g.vertex_count(); ++v) {
+      const auto it = cpu_vertex.find(edge_of(g.positions_mm[v], volume.origin_mm(), voxel_mm));
+      if (it == cpu_vertex.end()) { ++unmatched; continue; }
+      to_cpu[v] = it->second;
+      far += glm::length(glm::dvec3(g.positions_mm[v]) - glm::dvec3(c.positions_mm[it->second])) > 1e-4 * voxel_mm;
+      normal_off += glm::length(g.normals[v] - c.normals[it->second]) > 1e-4f;
+    }
+    REQUIRE(unmatched == 0);
     CHECK(far == 0);
     CHECK(normal_off == 0);
+    CHECK(canonical(g.indices, to_cpu) == canonical(c.indices, identity));
   }
 }
 
@@ -44,9 +89,9 @@ TEST_CASE("GPU marching cubes equals the CPU reference on a random label grid", 
     auto gpu = marching_cubes_gpu(ctx, v, {sel}, &timing);
     if (!gpu) FAIL(gpu.error().message);
     CHECK(cpu->triangle_count() > 1000);
-    require_same(*gpu, *cpu, v.voxel_mm());
+    require_same(*gpu, *cpu, v);
     CHECK(timing.gpu_ms > 0);
-    CHECK(timing.stages_ms.size() == 4);
+    CHECK(timing.stages_ms.size() == (sel.skin ? 3u : 4u));
   }
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }
@@ -60,25 +105,27 @@ TEST_CASE("GPU marching cubes of the phantom's tissues equals the CPU reference 
     REQUIRE(cpu.ok());
     auto gpu = marching_cubes_gpu(ctx, *phantom, {sel});
     if (!gpu) FAIL(gpu.error().message);
-    require_same(*gpu, *cpu, phantom->voxel_mm());
+    require_same(*gpu, *cpu, *phantom);
     if (sel.skin) CHECK(mesh_stats(*gpu).watertight);
   }
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }
 
-TEST_CASE("GPU marching cubes emitted in many chunks, keys over two bindings, equals the CPU reference", "[vulkan]") {
+TEST_CASE("GPU marching cubes emitted in many chunks, row masks over two bindings, equals the CPU reference", "[vulkan]") {
   auto ctx = gpu::test::make_test_context();
   const LabelVolume v = mesh_test::make_random({45, 37, 40}, 22, {180, 84, 136}, 2, 0.2);
-  auto cpu = marching_cubes_cpu(v, {LayerSelection::all_labels()});
-  REQUIRE(cpu.ok());
-  mesh_internal::gpu_output_chunk_bytes_for_tests() = 256 * 1024;  // ~8k vertices, ~21k triangles a chunk
-  mesh_internal::gpu_key_split_for_tests() = uint32_t(cpu->vertex_count() / 2);
-  auto gpu = marching_cubes_gpu(ctx, v, {LayerSelection::all_labels()});
-  mesh_internal::gpu_output_chunk_bytes_for_tests() = 0;
-  mesh_internal::gpu_key_split_for_tests() = 0;
-  if (!gpu) FAIL(gpu.error().message);
-  CHECK(cpu->triangle_count() > 100'000);  // several chunks
-  require_same(*gpu, *cpu, v.voxel_mm());
+  for (const LayerSelection& sel : {LayerSelection::all_labels(), LayerSelection::skin_only()}) {
+    auto cpu = marching_cubes_cpu(v, {sel});
+    REQUIRE(cpu.ok());
+    mesh_internal::gpu_output_chunk_bytes_for_tests() = sel.skin ? 32 * 1024 : 256 * 1024;  // several chunks
+    mesh_internal::gpu_mask_split_for_tests() = 40;  // most pairs' row masks in the second binding
+    auto gpu = marching_cubes_gpu(ctx, v, {sel});
+    mesh_internal::gpu_output_chunk_bytes_for_tests() = 0;
+    mesh_internal::gpu_mask_split_for_tests() = 0;
+    if (!gpu) FAIL(gpu.error().message);
+    CHECK(cpu->triangle_count() > (sel.skin ? 5'000u : 100'000u));  // more than one chunk holds
+    require_same(*gpu, *cpu, v);
+  }
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }
 

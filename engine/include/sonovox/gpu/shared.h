@@ -55,17 +55,13 @@ SVX_STD430_MEMBER(TestSaxpyPush, pad0, 24);
 SVX_STD430_MEMBER(TestSaxpyPush, pad1, 28);
 
 // --- mesh ---
-SVX_STD430_STRUCT(McVertexGpu, 32, 4);
-SVX_STD430_MEMBER(McVertexGpu, nx, 12);
-SVX_STD430_MEMBER(McVertexGpu, layer, 24);
-SVX_STD430_STRUCT(McPush, 64, 16);
+SVX_STD430_STRUCT(McPush, 48, 16);
 SVX_STD430_MEMBER(McPush, dispatch, 0);
-SVX_STD430_MEMBER(McPush, skin, 16);
-SVX_STD430_MEMBER(McPush, first_block, 20);
-SVX_STD430_MEMBER(McPush, block_count, 24);
-SVX_STD430_MEMBER(McPush, vertex_offset, 32);
-SVX_STD430_MEMBER(McPush, triangle_offset, 36);
-SVX_STD430_MEMBER(McPush, origin_voxel, 48);
+SVX_STD430_MEMBER(McPush, first, 16);
+SVX_STD430_MEMBER(McPush, total, 20);
+SVX_STD430_MEMBER(McPush, vertex_offset, 24);
+SVX_STD430_MEMBER(McPush, triangle_offset, 28);
+SVX_STD430_MEMBER(McPush, origin_voxel, 32);
 static_assert(offsetof(McPush, dispatch) == 0);
 // --- end mesh ---
 
