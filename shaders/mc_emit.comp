@@ -2,12 +2,19 @@
 // Marching cubes, pass 3 (after the scan): each pair's welded vertices (on the 1/2 level of the
 // box-filtered membership, membership-gradient normals) and its triangles, whose corners' indices are
 // ranks in the owning pair's row masks (mesh_mc_rows.glsl), counted from the first vertex of the layer.
+//
+// A workgroup per pair, an invocation per y: the workgroup loads the pair's 11 x 11 rows into shared
+// memory once; invocation y walks the rows (x, y), x = 0..7, keeping the 4 x 4 rows around its row
+// (x - 1 .. x + 2, y - 1 .. y + 2) in registers, and writes at the row's offsets from the count pass, so
+// neighbouring invocations write neighbouring memory. Triangle corners on the pair's own rows are ranked
+// from registers; only those in a neighbouring block read its masks.
 #extension GL_GOOGLE_include_directive : require
 #include "mesh_mc_rows.glsl"
 
 layout(std430, set = 0, binding = kMcBindingRowMasks0) readonly buffer RowMasks0 { uint row_masks0[]; };
 layout(std430, set = 0, binding = kMcBindingRowMasks1) readonly buffer RowMasks1 { uint row_masks1[]; };
 layout(std430, set = 0, binding = kMcBindingPrefix) readonly buffer Prefix { uint prefix[]; };
+layout(std430, set = 0, binding = kMcBindingTrianglePrefix) readonly buffer TrianglePrefix { uint triangle_prefix[]; };
 layout(std430, set = 0, binding = kMcBindingOffsets) readonly buffer Offsets { uint offsets[]; };
 layout(std430, set = 0, binding = kMcBindingBlockPairs) readonly buffer BlockPairs { uint block_pairs[]; };
 layout(std430, set = 0, binding = kMcBindingPairEntries) readonly buffer PairEntries { uint pair_entries[]; };
@@ -15,23 +22,6 @@ layout(std430, set = 0, binding = kMcBindingLayerBase) readonly buffer LayerBase
 layout(std430, set = 0, binding = kMcBindingPositions) writeonly buffer Positions { float positions[]; };
 layout(std430, set = 0, binding = kMcBindingNormals) writeonly buffer Normals { float normals[]; };
 layout(std430, set = 0, binding = kMcBindingTriangles) writeonly buffer Triangles { uint triangles[]; };
-
-int member(ivec3 p) { return int((rows[(p.x + 1) * 11 + p.y + 1] >> uint(p.z + 1)) & 1u); }
-
-// Body voxels among the 27 around p (p in [0, 8]^3): bits p.z - 1 .. p.z + 1 of nine rows.
-int box_count(ivec3 p) {
-  int n = 0;
-  for (int dx = 0; dx < 3; ++dx)
-    for (int dy = 0; dy < 3; ++dy) n += bitCount((rows[(p.x + dx) * 11 + p.y + dy] >> uint(p.z)) & 7u);
-  return n;
-}
-
-// Central difference of the membership at p.
-ivec3 gradient(ivec3 p) {
-  return ivec3(member(p + ivec3(1, 0, 0)) - member(p - ivec3(1, 0, 0)),
-               member(p + ivec3(0, 1, 0)) - member(p - ivec3(0, 1, 0)),
-               member(p + ivec3(0, 0, 1)) - member(p - ivec3(0, 0, 1)));
-}
 
 // The pair of block `block` for `label` (skin: pair = block). Every vertex a triangle names has one.
 uint pair_of(uint block, uint label) {
@@ -44,36 +34,69 @@ uint pair_of(uint block, uint label) {
 uint row_mask(uint pair, uint r) {
   return pair < kMaskSplit ? row_masks0[pair * 64u + r] : row_masks1[(pair - kMaskSplit) * 64u + r];
 }
+uint half_word(uint w, uint r) { return (w >> ((r & 1u) * 16u)) & 0xffffu; }
 
 // Global index of the vertex on edge `axis` of cube o (local, [0, 7]^3) of pair `pair`.
 uint vertex_index(uint pair, ivec3 o, uint axis) {
   uint r = uint(o.x * 8 + o.y), bit = axis * 8u + uint(o.z);
-  uint before = (prefix[pair * 32u + (r >> 1u)] >> ((r & 1u) * 16u)) & 0xffffu;
+  uint before = half_word(prefix[pair * 32u + (r >> 1u)], r);
   return offsets[pair * 2u] + before + uint(bitCount(row_mask(pair, r) & ((1u << bit) - 1u)));
 }
 
+shared uint block_rows[121];  // load_row(block, X, Y) at (X + 1) * 11 + Y + 1
+// R[i][j]: row (x - 1 + i, y - 1 + j) as load_row() gives it (bit Z + 1 = voxel Z).
+uint R[4][4];
+int voxel(uint r, int z) { return int((r >> uint(z + 1)) & 1u); }
+
+// Body voxels among the 27 around the voxel z of row (x - 1 + i0 + 1, y - 1 + j0 + 1).
+int box(int i0, int j0, int z) {
+  int n = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) n += bitCount((R[i0 + i][j0 + j] >> uint(z)) & 7u);
+  return n;
+}
+
+// Central difference of the membership at voxel z of row (x - 1 + i, y - 1 + j).
+ivec3 gradient(int i, int j, int z) {
+  return ivec3(voxel(R[i + 1][j], z) - voxel(R[i - 1][j], z), voxel(R[i][j + 1], z) - voxel(R[i][j - 1], z),
+               voxel(R[i][j], z + 1) - voxel(R[i][j], z - 1));
+}
+
 void main() {
-  uint i = pc.dispatch.base + gl_GlobalInvocationID.x;
-  if (i >= pc.dispatch.count) return;
-  uint pair = pc.first + i, block = pair_block(pair), label = pair_label(pair);
-  load_rows(block, label);
+  uint e = pc.dispatch.base + gl_GlobalInvocationID.x;
+  if (e >= pc.dispatch.count) return;
+  const uint pair = pc.first + e / kMcEmitLanes, block = pair_block(pair), label = pair_label(pair);
+  const int y = int(e % kMcEmitLanes);
+  // Whole workgroups are in or out (count is a multiple of kMcEmitLanes): the barrier is uniform.
+  for (int k = y; k < 121; k += int(kMcEmitLanes)) block_rows[k] = load_row(block, k / 11 - 1, k % 11 - 1, label);
+  barrier();
   const ivec3 origin = block_origin(block);
-  const uint base = layer_base[label];
-  uint v = offsets[pair * 2u], t = offsets[pair * 2u + 1u];
-  for (int r = 0; r < 64; ++r) {
-    int x = r >> 3, y = r & 7;
-    uint r00 = row(x, y), r10 = row(x + 1, y), r01 = row(x, y + 1), r11 = row(x + 1, y + 1);
+  const uint base = layer_base[label], v0 = offsets[pair * 2u], t0 = offsets[pair * 2u + 1u];
+  for (int j = 0; j < 4; ++j)
+    for (int i = 1; i < 4; ++i) R[i][j] = block_rows[(i - 1) * 11 + y + j];
+  for (int x = 0; x < 8; ++x) {
+    for (int j = 0; j < 4; ++j) {  // slide the window to x - 1 .. x + 2
+      R[0][j] = R[1][j];
+      R[1][j] = R[2][j];
+      R[2][j] = R[3][j];
+      R[3][j] = block_rows[(x + 3) * 11 + y + j];
+    }
+    const uint row = uint(x * 8 + y);
+    const uint r00 = R[1][1] >> 1u, r10 = R[2][1] >> 1u, r01 = R[1][2] >> 1u, r11 = R[2][2] >> 1u;
     uint mask = slot_mask(r00, r10, r01);
+    uint v = v0 + half_word(prefix[pair * 32u + (row >> 1u)], row);
     while (mask != 0u) {  // vertices in slot order: the ranks vertex_index() counts
       uint bit = uint(findLSB(mask));
       mask &= mask - 1u;
       uint a = bit >> 3u;
-      ivec3 p = ivec3(x, y, int(bit & 7u));
+      int z = int(bit & 7u);
       ivec3 unit = ivec3(a == 0u, a == 1u, a == 2u);
-      vec3 n = -vec3(gradient(p) + gradient(p + unit));
+      int n1 = a == 0u ? box(1, 0, z) : (a == 1u ? box(0, 1, z) : box(0, 0, z + 1));
+      ivec3 g1 = a == 0u ? gradient(2, 1, z) : (a == 1u ? gradient(1, 2, z) : gradient(1, 1, z + 1));
+      vec3 n = -vec3(gradient(1, 1, z) + g1);
       float len = length(n);
-      n = len > 1e-6 ? n / len : vec3(unit) * (member(p) != 0 ? 1.0 : -1.0);
-      vec3 ijk = vec3(origin + p) + crossing(box_count(p), box_count(p + unit)) * vec3(unit);
+      n = len > 1e-6 ? n / len : vec3(unit) * (voxel(R[1][1], z) != 0 ? 1.0 : -1.0);
+      vec3 ijk = vec3(origin + ivec3(x, y, z)) + crossing(box(0, 0, z), n1) * vec3(unit);
       vec3 pos = pc.origin_voxel.xyz + pc.origin_voxel.w * ijk;
       uint at = (v - pc.vertex_offset) * 3u;
       positions[at] = pos.x; positions[at + 1u] = pos.y; positions[at + 2u] = pos.z;
@@ -81,17 +104,33 @@ void main() {
       ++v;
     }
     uint surf = surface_cubes(r00, r10, r01, r11);
+    if (surf == 0u) continue;
+    uint t = t0 + half_word(triangle_prefix[pair * 32u + (row >> 1u)], row);
+    // Masks and first vertices of the own rows (x + di, y + dj) a corner can be on (bit di + 2 dj).
+    uint own_mask[4], own_first[4];
+    for (int d = 0; d < 4; ++d) {
+      int di = d & 1, dj = d >> 1;
+      own_mask[d] = slot_mask(R[1 + di][1 + dj] >> 1u, R[2 + di][1 + dj] >> 1u, R[1 + di][2 + dj] >> 1u);
+      uint r = uint((x + di) * 8 + y + dj);
+      own_first[d] = x + di < 8 && y + dj < 8 ? v0 + half_word(prefix[pair * 32u + (r >> 1u)], r) : 0u;
+    }
     while (surf != 0u) {
       uint z = uint(findLSB(surf));
       surf &= surf - 1u;
       uint m = cube_case(r00, r10, r01, r11, z);
       uint k3 = table[m] * 3u;
       for (uint k = 0u; k < k3; ++k) {
-        uint e = table[kMcTableEdges + m * 36u + k];
-        ivec3 o = ivec3(x, y, int(z)) + edge_origin(e);
+        uint edge = table[kMcTableEdges + m * 36u + k];
+        ivec3 o = ivec3(x, y, int(z)) + edge_origin(edge);
         uint nb = uint(o.x >= 8) | (uint(o.y >= 8) << 1) | (uint(o.z >= 8) << 2);
-        uint owner = nb == 0u ? pair : pair_of(owners[block * 12u + nb], label);
-        triangles[(t - pc.triangle_offset) * 3u + (k % 3u)] = vertex_index(owner, o & 7, e >> 2) - base;
+        uint index;
+        if (nb == 0u) {
+          uint d = uint(o.x - x) | (uint(o.y - y) << 1u), bit = (edge >> 2u) * 8u + uint(o.z);
+          index = own_first[d] + uint(bitCount(own_mask[d] & ((1u << bit) - 1u)));
+        } else {
+          index = vertex_index(pair_of(owners[block * 12u + nb], label), o & 7, edge >> 2);
+        }
+        triangles[(t - pc.triangle_offset) * 3u + (k % 3u)] = index - base;
         if (k % 3u == 2u) ++t;
       }
     }

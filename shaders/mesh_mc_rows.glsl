@@ -22,7 +22,7 @@ layout(std430, set = 0, binding = kMcBindingPairs) readonly buffer Pairs { uint 
 
 layout(push_constant, std430) uniform Push { McPush pc; };
 
-// rows[(X + 1) * 11 + Y + 1], bit Z + 1: membership of local voxel (X, Y, Z), each in [-1, 9].
+// The count pass's rows: rows[(X + 1) * 11 + Y + 1] = load_row(block, X, Y, label).
 uint rows[121];
 
 // Labels: word k (z = 4k .. 4k + 3) of column (x, y) of leaf e; OpenVDB's leaf order, offset = x << 6 | y << 3 | z.
@@ -50,17 +50,17 @@ uint column(uint e, uint x, uint y, uint label, uint k0, uint words) {
   return bits;
 }
 
+// Row (X, Y) of a block, X and Y in [-1, 9]: bit Z + 1 = membership of local voxel (X, Y, Z), Z in [-1, 9].
+uint load_row(uint block, int X, int Y, uint label) {
+  uint b = block * 27u + uint((X < 0 ? 0 : (X >= 8 ? 2 : 1)) + 3 * (Y < 0 ? 0 : (Y >= 8 ? 2 : 1)));
+  uint x = uint(X & 7), y = uint(Y & 7);
+  return ((column(neighbors[b], x, y, label, 1u, 1u) >> 7u) & 1u) | (column(neighbors[b + 9u], x, y, label, 0u, 2u) << 1u) |
+         ((column(neighbors[b + 18u], x, y, label, 0u, 1u) & 3u) << 9u);
+}
+
 void load_rows(uint block, uint label) {
-  uint nb[27];  // (dx + 1) + 3 (dy + 1) + 9 (dz + 1)
-  for (uint k = 0u; k < 27u; ++k) nb[k] = neighbors[block * 27u + k];
   for (int X = -1; X <= 9; ++X)
-    for (int Y = -1; Y <= 9; ++Y) {
-      uint b = uint((X < 0 ? 0 : (X >= 8 ? 2 : 1)) + 3 * (Y < 0 ? 0 : (Y >= 8 ? 2 : 1)));
-      uint x = uint(X & 7), y = uint(Y & 7);
-      rows[(X + 1) * 11 + Y + 1] = ((column(nb[b], x, y, label, 1u, 1u) >> 7u) & 1u) |
-                                   (column(nb[b + 9u], x, y, label, 0u, 2u) << 1u) |
-                                   ((column(nb[b + 18u], x, y, label, 0u, 1u) & 3u) << 9u);
-    }
+    for (int Y = -1; Y <= 9; ++Y) rows[(X + 1) * 11 + Y + 1] = load_row(block, X, Y, label);
 }
 
 // Row (x, y) with bit z = local z, z in [0, 9].

@@ -59,7 +59,10 @@ Result<Pipelines> make_pipelines(gpu::Context& ctx, bool skin, uint32_t mask_spl
   auto scan = gpu::ComputePipeline::create(ctx, {.spirv = kMcScanCompSpv, .storage_buffer_count = kBindings,
                                                  .push_constant_size = sizeof(sh::McPush), .debug_name = "mc_scan"});
   if (!scan) return scan.error();
-  auto emit = make(kMcEmitCompSpv, "mc_emit");
+  auto emit = gpu::ComputePipeline::create(ctx, {.spirv = kMcEmitCompSpv, .storage_buffer_count = kBindings,
+                                                 .push_constant_size = sizeof(sh::McPush),
+                                                 .specialization = {sh::kMcEmitLanes, skin ? 1u : 0u, mask_split},
+                                                 .debug_name = "mc_emit"});
   if (!emit) return emit.error();
   return Pipelines{std::move(*labels), std::move(*count), std::move(*scan), std::move(*emit)};
 }
@@ -86,14 +89,14 @@ struct Buffers {
   }
 };
 
-// Records one 1-D pass over `count` elements from `first`, timed as `stage`.
+// Records one 1-D pass over `count` elements; element 0 is pair (or block) `first`.
 Status record_pass(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::ComputePipeline& pipe, VkDescriptorSet set,
-                   sh::McPush push, uint32_t first, uint32_t count) {
+                   sh::McPush push, uint32_t first, uint32_t count, uint32_t local_size = sh::kMcLocalSize) {
   pipe.bind(cmd);
   pipe.bind_set(cmd, set);
   push.first = first;
   pipe.push(cmd, push);
-  auto d = gpu::dispatch_1d(ctx, cmd, pipe, count, sh::kMcLocalSize);
+  auto d = gpu::dispatch_1d(ctx, cmd, pipe, count, local_size);
   if (!d) return d.error();
   return ok_status();
 }
@@ -198,7 +201,8 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
   for (Status s : {buf.set(ctx, sh::kMcBindingPairs, size_t(np) * 4, "mc pairs", pairs.pairs.data()),
                    buf.set(ctx, sh::kMcBindingCounts, size_t(np) * 8, "mc counts"),
                    buf.set(ctx, sh::kMcBindingOffsets, size_t(np + 1) * 8, "mc offsets"),
-                   buf.set(ctx, sh::kMcBindingPrefix, size_t(np) * 128, "mc row prefix counts"),
+                   buf.set(ctx, sh::kMcBindingPrefix, size_t(np) * 128, "mc row vertex prefix counts"),
+                   buf.set(ctx, sh::kMcBindingTrianglePrefix, size_t(np) * 128, "mc row triangle prefix counts"),
                    buf.set(ctx, sh::kMcBindingRowMasks0, size_t(masks0) * 256, "mc row masks 0"),
                    buf.set(ctx, sh::kMcBindingRowMasks1, size_t(np - masks0) * 256, "mc row masks 1")}) {
     if (!s) return s.error();
@@ -258,7 +262,9 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
       sh::McPush p = push;
       p.vertex_offset = uint32_t(c.v0);
       p.triangle_offset = uint32_t(c.t0);
-      if (Status r = record_pass(ctx, cmd, pipes->emit, sets[ci], p, c.first, c.count); !r) return r;
+      if (Status r = record_pass(ctx, cmd, pipes->emit, sets[ci], p, c.first, c.count * sh::kMcEmitLanes, sh::kMcEmitLanes); !r) {
+        return r;
+      }
     }
     timer2->end(cmd, s);
     return ok_status();

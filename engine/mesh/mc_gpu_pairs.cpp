@@ -80,20 +80,25 @@ std::vector<McChunk> mc_plan_chunks(const std::vector<uint32_t>& offsets, uint32
   return chunks;
 }
 
+void advise_huge_pages(const void* data, size_t bytes) {
+#ifdef __linux__
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  const uintptr_t lo = (reinterpret_cast<uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t hi = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // a hint: failure is harmless
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
 namespace {
 
-// Copies [first, last) into v in one pass (no zero fill first); on Linux the storage is asked for huge
-// pages first: a tissue layer is hundreds of megabytes, and faulting them in 4 KiB pages costs more
-// than the copy.
+// Copies [first, last) into v in one pass (no zero fill first), its storage in huge pages.
 template <class T>
 void copy_into(std::vector<T>& v, const T* first, const T* last) {
   v.reserve(size_t(last - first));
-#ifdef __linux__
-  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
-  const uintptr_t lo = (reinterpret_cast<uintptr_t>(v.data()) + kHuge - 1) & ~(kHuge - 1);
-  const uintptr_t hi = (reinterpret_cast<uintptr_t>(v.data() + v.capacity())) & ~(kHuge - 1);
-  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // a hint: failure is harmless
-#endif
+  advise_huge_pages(v.data(), v.capacity() * sizeof(T));
   v.assign(first, last);
 }
 
