@@ -90,6 +90,7 @@ std::string DeviceInfo::to_json() const {
       {"max_compute_work_group_size", limits.max_compute_work_group_size},
       {"max_compute_work_group_invocations", limits.max_compute_work_group_invocations},
       {"max_push_constants_size", limits.max_push_constants_size},
+      {"max_per_stage_storage_buffers", limits.max_per_stage_storage_buffers},
       {"min_storage_buffer_offset_alignment", limits.min_storage_buffer_offset_alignment},
       {"max_memory_allocation_size", limits.max_memory_allocation_size},
       {"timestamp_period_ns", limits.timestamp_period_ns},

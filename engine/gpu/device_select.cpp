@@ -62,6 +62,7 @@ DeviceInfo query_device_info(VkPhysicalDevice physical, uint32_t index) {
   }
   limits.max_compute_work_group_invocations = l.maxComputeWorkGroupInvocations;
   limits.max_push_constants_size = l.maxPushConstantsSize;
+  limits.max_per_stage_storage_buffers = l.maxPerStageDescriptorStorageBuffers;
   limits.min_storage_buffer_offset_alignment = l.minStorageBufferOffsetAlignment;
   limits.timestamp_period_ns = l.timestampPeriod;
 

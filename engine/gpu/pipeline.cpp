@@ -77,6 +77,11 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Comput
     return fail(ErrorCode::InvalidArgument, "ComputePipeline::create ", name, ": push_constant_size ",
                 desc.push_constant_size, " must be a multiple of 4 and at most maxPushConstantsSize (", max_push, ")");
   }
+  const uint32_t max_buffers = ctx.limits().max_per_stage_storage_buffers;
+  if (max_buffers && desc.storage_buffer_count > max_buffers) {
+    return fail(ErrorCode::Unsupported, "ComputePipeline::create ", name, ": ", desc.storage_buffer_count,
+                " storage buffers, above the device's maxPerStageDescriptorStorageBuffers (", max_buffers, ")");
+  }
   Result<ShaderModule> module = ShaderModule::create(ctx, desc.spirv, desc.debug_name);
   if (!module) return module.error();
 

@@ -81,10 +81,17 @@ BrickSet build_bricks(const LabelVolume& volume, bool skin, BrickLeaves leaf_sto
     const LabelLeaf& leaf = *leaves[i];
     const uint8_t* values = leaf.buffer().data();
     const auto& mask = leaf.getValueMask();
-    for (uint32_t off = 0; off < 512; ++off) {
-      const uint32_t v = mask.isOn(off) ? values[off] : 0u;
-      if (bits) out.leaf_bits[i * 16 + off / 32] |= uint32_t(v != 0) << (off & 31);
-      else out.leaf_labels[i * 128 + off / 4] |= v << ((off & 3) * 8);
+    if (bits) {  // 32 voxels a word: non-zero values under the active mask
+      for (uint32_t w = 0; w < 16; ++w) {
+        uint32_t nonzero = 0;
+        for (uint32_t b = 0; b < 32; ++b) nonzero |= uint32_t(values[w * 32 + b] != 0) << b;
+        out.leaf_bits[i * 16 + w] = nonzero & uint32_t(mask.template getWord<uint64_t>(w / 2) >> (32 * (w % 2)));
+      }
+    } else {
+      for (uint32_t off = 0; off < 512; ++off) {
+        const uint32_t v = mask.isOn(off) ? values[off] : 0u;
+        out.leaf_labels[i * 128 + off / 4] |= v << ((off & 3) * 8);
+      }
     }
     leaf_has_air[i] = !mask.isOn();
     leaf_has_body[i] = !mask.isOff();

@@ -194,6 +194,15 @@ TEST_CASE("dispatch_1d refuses what the shader or device cannot take", "[vulkan]
   CHECK(bad_spirv.error().code == sonovox::ErrorCode::InvalidArgument);
   auto huge_push = sg::ComputePipeline::create(ctx, {.spirv = kTestFillCompSpv, .push_constant_size = 100'000});
   CHECK(huge_push.error().code == sonovox::ErrorCode::InvalidArgument);
+  // More storage buffers than one stage may bind: refused with the limit named, before any Vulkan call.
+  const uint32_t max_buffers = ctx.limits().max_per_stage_storage_buffers;
+  CHECK(max_buffers >= 19);  // marching cubes binds 19
+  if (max_buffers < UINT32_MAX) {
+    auto too_many = sg::ComputePipeline::create(ctx, {.spirv = kTestFillCompSpv, .storage_buffer_count = max_buffers + 1});
+    REQUIRE_FALSE(too_many.ok());
+    CHECK(too_many.error().code == sonovox::ErrorCode::Unsupported);
+    CHECK(too_many.error().message.find("maxPerStageDescriptorStorageBuffers") != std::string::npos);
+  }
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }
 

@@ -69,6 +69,7 @@ struct DeviceLimits {
   uint32_t max_compute_work_group_size[3] = {};
   uint32_t max_compute_work_group_invocations = 0;
   uint32_t max_push_constants_size = 0;
+  uint32_t max_per_stage_storage_buffers = 0;  // maxPerStageDescriptorStorageBuffers (0: not read)
   uint64_t min_storage_buffer_offset_alignment = 0;
   uint64_t max_memory_allocation_size = 0;     // VkPhysicalDeviceMaintenance3Properties
   float timestamp_period_ns = 0.0f;            // nanoseconds per timestamp tick
