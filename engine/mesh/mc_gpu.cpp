@@ -42,7 +42,7 @@ Result<gpu::Buffer> host_buffer(gpu::Context& ctx, size_t bytes, const char* nam
 
 // One descriptor layout (bindings 0 .. kMcBindingCount - 1) for every pass; a pass binds what it reads.
 struct Pipelines {
-  gpu::ComputePipeline labels, count, scan, emit;
+  gpu::ComputePipeline labels, count, scan, emit;  // labels: labels mode only
 };
 
 Result<Pipelines> make_pipelines(gpu::Context& ctx, bool skin, uint32_t mask_split) {
@@ -52,8 +52,12 @@ Result<Pipelines> make_pipelines(gpu::Context& ctx, bool skin, uint32_t mask_spl
                                               .specialization = {sh::kMcLocalSize, skin ? 1u : 0u, mask_split},
                                               .debug_name = name});
   };
-  auto labels = make(kMcLabelsCompSpv, "mc_labels");
-  if (!labels) return labels.error();
+  Pipelines p;
+  if (!skin) {
+    auto labels = make(kMcLabelsCompSpv, "mc_labels");
+    if (!labels) return labels.error();
+    p.labels = std::move(*labels);
+  }
   auto count = make(kMcCountCompSpv, "mc_count");
   if (!count) return count.error();
   auto scan = gpu::ComputePipeline::create(ctx, {.spirv = kMcScanCompSpv, .storage_buffer_count = kBindings,
@@ -64,7 +68,10 @@ Result<Pipelines> make_pipelines(gpu::Context& ctx, bool skin, uint32_t mask_spl
                                                  .specialization = {sh::kMcEmitLanes, skin ? 1u : 0u, mask_split},
                                                  .debug_name = "mc_emit"});
   if (!emit) return emit.error();
-  return Pipelines{std::move(*labels), std::move(*count), std::move(*scan), std::move(*emit)};
+  p.count = std::move(*count);
+  p.scan = std::move(*scan);
+  p.emit = std::move(*emit);
+  return p;
 }
 
 // The buffers of one run; `binding()` lists them in binding order, outputs at a chunk's offsets.

@@ -42,10 +42,4 @@ Result<MeshSet> mc_unpack(const McPairs& pairs, const std::vector<uint32_t>& off
                           const gpu::Buffer& normals, const gpu::Buffer& triangles, const LabelVolume& volume,
                           bool skin);
 
-// Asks Linux for transparent huge pages over the whole 2 MiB pages inside [data, data + bytes), before
-// they are first touched: output layers are hundreds of megabytes, and faulting them in 4 KiB pages
-// costs more than writing them (1 mm body, all tissues: unpacking 2.0 -> 1.6 s). A hint; elsewhere
-// nothing. (Not for lavapipe's buffers: its memory is a memfd, shmem, which the hint does not reach.)
-void advise_huge_pages(const void* data, size_t bytes);
-
 }  // namespace sonovox::mesh_internal

@@ -3,6 +3,7 @@
 // and triangles: unpacking is a copy per layer, without a remap.
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cstring>
 
 #include <tbb/parallel_for.h>
@@ -23,13 +24,18 @@ McPairs skin_pairs(uint32_t blocks) {
 }
 
 McPairs label_pairs(const uint32_t* label_sets, uint32_t blocks, const McMode& mode) {
-  auto wanted = [&](uint32_t b, uint32_t l) {
-    return l != 0 && mode.wanted[l] && ((label_sets[size_t(b) * 8 + l / 32] >> (l % 32)) & 1u);
+  std::array<uint32_t, 8> wanted{};  // the selection as 256 bits, air never
+  for (uint32_t l = 1; l < 256; ++l) wanted[l / 32] |= uint32_t(mode.wanted[l]) << (l % 32);
+  // Calls f(label) for each wanted label of block b, ascending.
+  auto for_each_label = [&](uint32_t b, auto&& f) {
+    for (uint32_t w = 0; w < 8; ++w) {
+      for (uint32_t bits = label_sets[size_t(b) * 8 + w] & wanted[w]; bits; bits &= bits - 1) {
+        f(w * 32 + uint32_t(std::countr_zero(bits)));
+      }
+    }
   };
   std::array<uint32_t, 256> count{};
-  for (uint32_t b = 0; b < blocks; ++b) {
-    for (uint32_t l = 1; l < 256; ++l) count[l] += wanted(b, l);
-  }
+  for (uint32_t b = 0; b < blocks; ++b) for_each_label(b, [&](uint32_t l) { ++count[l]; });
   McPairs p;
   for (uint32_t l = 0; l < 256; ++l) p.label_first[l + 1] = p.label_first[l] + count[l];
   const uint32_t total = p.label_first[256];
@@ -40,12 +46,11 @@ McPairs label_pairs(const uint32_t* label_sets, uint32_t blocks, const McMode& m
   for (uint32_t l = 0; l < 256; ++l) next[l] = p.label_first[l];
   for (uint32_t b = 0; b < blocks; ++b) {
     p.block_pairs[b] = uint32_t(p.entries.size());
-    for (uint32_t l = 1; l < 256; ++l) {
-      if (!wanted(b, l)) continue;
+    for_each_label(b, [&](uint32_t l) {
       const uint32_t pair = next[l]++;
       p.pairs[pair] = b | (l << 24);
       p.entries.push_back((l << 24) | pair);
-    }
+    });
   }
   p.block_pairs[blocks] = uint32_t(p.entries.size());
   return p;
@@ -80,6 +85,12 @@ std::vector<McChunk> mc_plan_chunks(const std::vector<uint32_t>& offsets, uint32
   return chunks;
 }
 
+namespace {
+
+// Asks Linux for transparent huge pages over the whole 2 MiB pages inside [data, data + bytes), before
+// they are first touched: an output layer is hundreds of megabytes, and faulting it in 4 KiB pages costs
+// more than writing it (1 mm body, all tissues: unpacking 2.0 -> 1.6 s). A hint; elsewhere nothing.
+// (Not for lavapipe's buffers: its memory is a memfd, shmem, which the hint does not reach.)
 void advise_huge_pages(const void* data, size_t bytes) {
 #ifdef __linux__
   constexpr uintptr_t kHuge = uintptr_t(2) << 20;
@@ -91,8 +102,6 @@ void advise_huge_pages(const void* data, size_t bytes) {
   (void)bytes;
 #endif
 }
-
-namespace {
 
 // Copies [first, last) into v in one pass (no zero fill first), its storage in huge pages.
 template <class T>
