@@ -7,7 +7,7 @@
 layout(std430, binding = 0) buffer Points { vec4 points[]; };
 layout(std430, binding = 1) readonly buffer NanoGrid { uint pnanovdb_buf_data[]; };  // owners: joint + 1
 layout(std430, binding = 2) readonly buffer Joints { RigJointGpu svx_rig_joints[]; };
-layout(std430, binding = 3) readonly buffer MapJoints { vec4 map_joints[]; };  // (head, reach), (tail, 0)
+layout(std430, binding = 3) readonly buffer MapJoints { vec4 map_joints[]; };  // (head, reach), (tail, bend radius)
 layout(std430, binding = 4) readonly buffer Colliders { vec4 colliders[]; };
 layout(std430, binding = 5) readonly buffer Params { RigMapParams P; };
 
@@ -56,13 +56,23 @@ float segment_distance(vec3 a, vec3 b, vec3 p) {
   return length(p - (a + t * ab));
 }
 
-// q <- A(q)^-1 p - breath(q), from a candidate bone's inverse.
+// p lies within a bent joint's zone around its posed head (MapJoint::bend_radius_mm).
+bool near_bend(vec3 p) {
+  for (uint j = 0u; j < P.counts.x; ++j) {
+    float r = map_joints[2u * j + 1u].w;
+    if (r > 0.0 && length(p - map_joints[2u * j].xyz) < r) return true;
+  }
+  return false;
+}
+
+// q <- A(q)^-1 p - breath(q), from a candidate bone's inverse. Outside the body, q is weighed as if the
+// candidate owned it (its blend zones are defined everywhere).
 vec3 fixed_point(int candidate, vec3 p, vec3 q) {
   for (uint it = 0u; it < P.counts.y; ++it) {
     int o = owner_at(q);
-    uvec4 j = uvec4(uint(candidate), 0u, 0u, 0u);
-    vec4 w = vec4(1.0, 0.0, 0.0, 0.0);
-    if (o >= 0) svx_rig_weights(uint(o), q, j, w);
+    uvec4 j;
+    vec4 w;
+    svx_rig_weights(o >= 0 ? uint(o) : uint(candidate), q, j, w);
     mat4 a = blended(j, w);
     vec3 r = inverse(mat3(a)) * (p - a[3].xyz);
     vec3 next = r - (P.counts.w != 0u ? svx_breath_offset(P.breath, q) : vec3(0.0));
@@ -148,16 +158,21 @@ vec4 map_inverse(vec3 p, inout int hint) {
   vec3 best = vec3(0.0);
   float best_res = 3.0e38;
   bool have = false;
-  for (uint c = 0u; c < n; ++c) {
-    int jc = cand[c];
+  // Starts inside the body (in the candidate's or a relative's voxels) first; when none lands in the
+  // body and p lies in a bent joint's zone, the starts outside it (the outer side of a bend stretches
+  // tissue away from where either bone's rigid inverse looks). Only the first kind feed Newton.
+  for (uint c = 0u; c < 2u * n; ++c) {
+    bool outside_start = c >= n;
+    if (c == n && (have || !near_bend(p))) break;
+    int jc = cand[outside_start ? c - n : c];
     vec3 q0 = xform(svx_rig_joints[jc].inverse_skinning, p);
     int o0 = owner_at(q0);
-    if (o0 < 0 || !(o0 == jc || is_relative(o0, jc))) continue;
+    if (outside_start ? o0 >= 0 : (o0 < 0 || !(o0 == jc || is_relative(o0, jc)))) continue;
     vec3 q = fixed_point(jc, p, q0);
     int owner;
     float res = length(forward(q, owner) - p);
     if (owner < 0) continue;
-    if (res < best_res) {
+    if (!outside_start && res < best_res) {
       best_res = res;
       best = q;
       have = true;

@@ -316,6 +316,8 @@ SVX_CONST(uint, kRigMapInverse, 2u);
 SVX_CONST(float, kRigMapOutside, -1.0e7);  // mm: where points that map outside the body are sent
 SVX_CONST(float, kRigMapReachMarginMm, 10.0);  // candidate bones: posed segment within reach + this
 SVX_CONST(uint, kRigMapMaxCandidates, 8u);
+SVX_CONST(float, kRigMapBendDeg, 15.0);  // a joint bent by more than this tries starts outside the body
+SVX_CONST(float, kRigMapBendZone, 2.7);  // x blend radius: holds the zone (|t| <= r, rho <= 2.5 r)
 // Each invocation maps kRigMapChunk consecutive points (the scanner writes them along a line, so one
 // NanoVDB accessor stays hot and the last accepted bone is tried first).
 SVX_CONST(uint, kRigMapChunk, 16u);

@@ -215,9 +215,30 @@ struct Agreement {
   // Of the differing pixels: the mapping found no rest point (reads air); it found one whose forward image
   // misses the pixel by more than 0.25 voxel; it found an exact one (a preimage with another label).
   uint64_t differ_air = 0, differ_inexact = 0, differ_exact = 0;
+  // Of the exact ones: the rest point lies on a face between two rest voxels (within kTieVoxels), and the
+  // voxel across that face has the truth's label. Nearest-voxel sampling is a tie there: 90-degree turns
+  // about a joint that sits on a face of the lattice send posed voxel centres exactly onto rest faces, and
+  // which side the sampler or the splat's nearest point falls on is float rounding.
+  uint64_t differ_tie = 0;
   double percent() const { return inside ? 100.0 * double(same) / double(inside) : 0.0; }
   double fold_tolerant_percent() const { return inside ? 100.0 * double(fold_tolerant) / double(inside) : 0.0; }
+  double tie_tolerant_percent() const { return inside ? 100.0 * double(fold_tolerant + differ_tie) / double(inside) : 0.0; }
 };
+
+constexpr double kTieVoxels = 0.01;
+
+// The rest point q sits within kTieVoxels of a face of its nearest voxel whose other side has `label`.
+bool face_tie(const LabelVolume& body, const glm::dvec3& q, uint8_t label) {
+  const glm::dvec3 f = (q - body.origin_mm()) / body.voxel_mm();
+  for (int a = 0; a < 3; ++a) {
+    const double frac = f[a] - std::floor(f[a]);  // 0.5: on the face between two voxel centres
+    if (std::abs(frac - 0.5) > kTieVoxels) continue;
+    glm::dvec3 other = q;
+    other[a] += (frac < 0.5 ? 1.0 : -1.0) * 2.0 * kTieVoxels * body.voxel_mm();
+    if (body.label_at_world(other) == label) return true;
+  }
+  return false;
+}
 
 // Labels sampled through the GPU mapping at every lattice point of each plane, compared inside the posed
 // body. grid_stride > 0: the plane goes through record_grid as a lattice with that node stride.
@@ -265,6 +286,8 @@ Result<Agreement> compare(gpu::Context& ctx, RigPointMapping& gpu_map, const Lab
         } else {
           const double miss = glm::length(forward.forward(glm::dvec3(q)) - glm::dvec3(pts[i])) / g.voxel;
           (miss > 0.25 ? a.differ_inexact : a.differ_exact)++;
+          a.differ_tie += miss <= 0.25 && !(folded && (got == sheets[i][0] || got == sheets[i][1])) &&
+                          face_tie(body, glm::dvec3(q), truth[i]);
         }
       }
     }
@@ -380,18 +403,22 @@ int run(const Options& o) {
                               {"fold_tolerant_agreement_percent", ag.fold_tolerant_percent()},
                               {"differing_air", ag.differ_air},
                               {"differing_inexact", ag.differ_inexact},
-                              {"differing_exact", ag.differ_exact}};
+                              {"differing_exact", ag.differ_exact},
+                              {"differing_face_ties", ag.differ_tie},
+                              {"fold_and_tie_tolerant_agreement_percent", ag.tie_tolerant_percent()}};
       };
       row[std::string(mapping_mode_name(m))] = agreement_json(*agree);
       auto print = [&](const char* method, const Agreement& ag) {
         if (o.json) return;
         std::printf("%-15s %-12s agreement %6.2f %% of %llu pixels; %llu differ, %llu of them in folds (%llu fold "
-                    "pixels); fold-tolerant %6.2f %%; differing: %llu air, %llu inexact, %llu exact\n",
+                    "pixels); fold-tolerant %6.2f %%; differing: %llu air, %llu inexact, %llu exact (%llu face "
+                    "ties); fold- and tie-tolerant %6.2f %%\n",
                     c.name.c_str(), method, ag.percent(), static_cast<unsigned long long>(ag.inside),
                     static_cast<unsigned long long>(ag.inside - ag.same),
                     static_cast<unsigned long long>(ag.folded_differ), static_cast<unsigned long long>(ag.folded),
                     ag.fold_tolerant_percent(), static_cast<unsigned long long>(ag.differ_air),
-                    static_cast<unsigned long long>(ag.differ_inexact), static_cast<unsigned long long>(ag.differ_exact));
+                    static_cast<unsigned long long>(ag.differ_inexact), static_cast<unsigned long long>(ag.differ_exact),
+                    static_cast<unsigned long long>(ag.differ_tie), ag.tie_tolerant_percent());
         std::fflush(stdout);
       };
       print(std::string(mapping_mode_name(m)).c_str(), *agree);

@@ -23,12 +23,19 @@ glm::dmat4 blended_matrix(const Deformation& d, const JointWeights& w) {
   return a;
 }
 
+bool near_bend(const std::vector<MapJoint>& joints, const glm::dvec3& p_mm) {
+  for (const MapJoint& m : joints)
+    if (m.bend_radius_mm > 0.0 && glm::length(p_mm - m.posed_head_mm) < m.bend_radius_mm) return true;
+  return false;
+}
+
 }  // namespace
 
 std::vector<MapJoint> map_joints(const OwnershipField& field, const Deformation& deformation,
                                  const std::vector<double>& reach_mm) {
   const Skeleton& s = field.skeleton();
   std::vector<MapJoint> out(s.joints.size());
+  const auto table = rig_joint_table(field, deformation);
   for (size_t j = 0; j < out.size(); ++j) {
     MapJoint& m = out[j];
     m.skinning = deformation.skinning[j];
@@ -38,6 +45,15 @@ std::vector<MapJoint> map_joints(const OwnershipField& field, const Deformation&
     m.posed_head_mm = glm::dvec3(m.skinning * glm::dvec4(m.rest_head_mm, 1.0));
     m.posed_tail_mm = glm::dvec3(m.skinning * glm::dvec4(m.rest_tail_mm, 1.0));
     m.reach_mm = j < reach_mm.size() ? reach_mm[j] : 0.0;
+    const int parent = s.joints[j].parent;
+    if (parent >= 0) {
+      // the rotation of this bone relative to its parent (columns normalised: breathing scales the chest)
+      glm::dmat3 rel(glm::inverse(deformation.skinning[size_t(parent)]) * m.skinning);
+      for (int c = 0; c < 3; ++c) rel[c] = glm::normalize(rel[c]);
+      const double angle = std::acos(std::clamp(0.5 * (rel[0][0] + rel[1][1] + rel[2][2] - 1.0), -1.0, 1.0));
+      if (angle > glm::radians(double(gpu::shader::kRigMapBendDeg)))
+        m.bend_radius_mm = double(gpu::shader::kRigMapBendZone) * double(table[j].head_radius.w);
+    }
   }
   return out;
 }
@@ -56,15 +72,10 @@ glm::dvec3 forward_point(const OwnershipField& field, const Deformation& deforma
 glm::dvec3 fixed_point(const OwnershipField& field, const Deformation& deformation, int candidate,
                        const glm::dvec3& p_mm, glm::dvec3 q, int iterations) {
   for (int it = 0; it < iterations; ++it) {
+    // Outside the body (a start that the bend moved out of the rest body, e.g. the stretched side of a
+    // joint) the candidate's own blend zones still say how q moves: weigh it as if the candidate owned it.
     const int o = field.owner_at_world(q);
-    JointWeights w;
-    if (o < 0) {
-      w.count = 1;
-      w.joints[0] = uint16_t(candidate);
-      w.weights[0] = 1.0f;
-    } else {
-      w = field.weights_for_owner(o, q);
-    }
+    const JointWeights w = field.weights_for_owner(o >= 0 ? o : candidate, q);
     const glm::dvec3 r = glm::dvec3(glm::inverse(blended_matrix(deformation, w)) * glm::dvec4(p_mm, 1.0));
     const glm::dvec3 next = r - breath_offset(deformation.breath, q);
     const double step = glm::length(next - q);
@@ -125,27 +136,34 @@ InverseResult invert_point(const OwnershipField& field, const Deformation& defor
   std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
   if (int(cands.size()) > options.max_candidates) cands.resize(size_t(options.max_candidates));
 
-  // Pass 1: each candidate whose inverse lands in the body, refined by the fixed point; the first that
-  // maps back onto p wins. Pass 2: Newton from the best of them (fast-turning blends).
+  // Pass 1: each candidate whose inverse lands in its own or a relative's voxels, refined by the fixed
+  // point; the first that maps back onto p wins. When none lands in the body and p lies in a bent
+  // joint's zone, the candidates whose inverse lands outside the body are refined the same way (the
+  // outer side of a bend stretches tissue away from where either bone's rigid inverse looks); they do
+  // not feed pass 2, Newton from the best of pass 1 (fast-turning blends).
   InverseResult best;
   best.residual_mm = std::numeric_limits<double>::infinity();
-  for (const Candidate& c : cands) {
+  const size_t n = cands.size();
+  for (size_t ci = 0; ci < 2 * n; ++ci) {
+    const bool outside_start = ci >= n;
+    const Candidate& c = cands[outside_start ? ci - n : ci];
+    if (outside_start && (best.candidate >= 0 || !near_bend(joints, p_mm))) break;
     const glm::dvec3 q0 = glm::dvec3(joints[size_t(c.joint)].inverse * glm::dvec4(p_mm, 1.0));
     // The candidate can only be the answer where it has influence: its own voxels or a neighbour's.
     const int o0 = field.owner_at_world(q0);
-    if (o0 < 0 || !(o0 == c.joint || is_relative(field.skeleton(), o0, c.joint))) continue;
+    if (outside_start ? o0 >= 0 : (o0 < 0 || !(o0 == c.joint || is_relative(field.skeleton(), o0, c.joint))))
+      continue;
     const glm::dvec3 q = fixed_point(field, deformation, c.joint, p_mm, q0, options.iterations);
     int owner = -1;
     const double res = glm::length(forward_point(field, deformation, q, &owner) - p_mm);
     if (owner < 0) continue;
-    if (res < best.residual_mm) {
+    if (!outside_start && res < best.residual_mm) {
       best.rest = q;
       best.residual_mm = res;
       best.candidate = c.joint;
     }
     if (res <= accept_mm) {
-      best.inside = true;
-      return best;
+      return {.inside = true, .rest = q, .residual_mm = res, .candidate = c.joint};
     }
   }
   if (best.candidate >= 0 && options.newton_steps > 0) {

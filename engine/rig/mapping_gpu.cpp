@@ -124,7 +124,7 @@ Status RigPointMapping::set(const RestMapper& mapper) {
   std::vector<glm::vec4> heads;
   for (const auto& j : mapper.impl().joints) {
     heads.emplace_back(glm::vec3(j.posed_head_mm), float(j.reach_mm));
-    heads.emplace_back(glm::vec3(j.posed_tail_mm), 0.0f);
+    heads.emplace_back(glm::vec3(j.posed_tail_mm), float(j.bend_radius_mm));
   }
   if (Status st = m.put(m.map_joints, heads.data(), heads.size() * 16, "rig map segments"); !st) return st;
 

@@ -18,6 +18,10 @@ struct MapJoint {
   glm::dvec3 rest_head_mm{0.0}, rest_tail_mm{0.0};    // the bone segment (joint_tail)
   glm::dvec3 posed_head_mm{0.0}, posed_tail_mm{0.0};
   double reach_mm = 0.0;      // every voxel the joint owns lies within this of its rest segment
+  // When the pose bends this joint against its parent by more than kRigMapBendDeg: the radius around
+  // its posed head that holds its blend zone (kRigMapBendZone x blend radius), else 0. Inside it a bend
+  // can stretch tissue away from where either bone's rigid inverse looks (the outer side of a flexed hip).
+  double bend_radius_mm = 0.0;
 };
 
 // The far end of a joint's bone: the mean of its children's heads, or for a leaf half its parent bone on.

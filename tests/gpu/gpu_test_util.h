@@ -7,6 +7,8 @@
 //     ... work ...
 //     SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 //   }
+#include <algorithm>
+#include <chrono>
 #include <string>
 
 #include <catch2/catch_test_macros.hpp>
@@ -15,9 +17,12 @@
 
 namespace sonovox::gpu::test {
 
-// Validation on, app name "sonovox-tests"; FAILs the current test (with the reason) if creation fails.
+// Validation on, app name "sonovox-tests", GPU waits of up to 10 minutes (ctest's per-test timeouts
+// catch hangs; a loaded CI machine can stretch one lavapipe submission far beyond its usual seconds);
+// FAILs the current test (with the reason) if creation fails.
 inline Context make_test_context(ContextDesc desc = {}) {
   desc.validation = true;
+  desc.submit_timeout = std::max(desc.submit_timeout, std::chrono::milliseconds(600'000));
   if (desc.app_name.empty() || desc.app_name == "sonovox") desc.app_name = "sonovox-tests";
   Result<Context> ctx = Context::create(desc);
   if (!ctx) FAIL("gpu::Context::create failed: " << ctx.error().message);

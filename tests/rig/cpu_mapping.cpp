@@ -75,6 +75,26 @@ TEST_CASE("inverse mapping round-trips within 0.25 voxel for >= 99.5 % of body s
   CHECK(r.fraction() >= 0.995);
 }
 
+TEST_CASE("the stretched side of a flexed hip or knee maps back although no bone's rigid inverse lands there",
+          "[mapping]") {
+  auto& fx = test::phantom_rig();
+  auto pose = load_pose_spec("sitting");
+  REQUIRE(pose);
+  REQUIRE(fx.posed->set_pose(*pose, {.model = BreathModel::None}));
+  auto mapper = fx.posed->mapper(MappingMode::Inverse);
+  REQUIRE(mapper);
+  const auto posed = test::stretched_side_points(fx.posed->field(), *mapper);
+  const size_t stretched = posed.size();
+  size_t back = 0;
+  for (const glm::dvec3& p : posed) {
+    const auto r = mapper->map(p);
+    if (r && glm::length(mapper->forward(*r) - p) <= 0.25 * test::kMapTestVoxelMm) ++back;
+  }
+  INFO(back << " of " << stretched << " stretched voxels map back");
+  REQUIRE(stretched >= 50);
+  CHECK(double(back) / double(stretched) >= 0.9);
+}
+
 TEST_CASE("a posed limb maps back to the limb's rest tissue", "[mapping]") {
   auto& fx = test::phantom_rig();
   auto pose = load_pose_spec("arms_raised_90");

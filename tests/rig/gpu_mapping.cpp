@@ -50,6 +50,33 @@ TEST_CASE("GPU mapping agrees with the CPU reference", "[mapping][vulkan]") {
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }
 
+TEST_CASE("GPU mapping finds the stretched side of a flexed hip or knee as the CPU reference does",
+          "[mapping][vulkan]") {
+  auto& fx = test::phantom_rig();
+  auto ctx = gpu::test::make_test_context();
+  auto pose = load_pose_spec("sitting");
+  REQUIRE(pose);
+  REQUIRE(fx.posed->set_pose(*pose, {.model = BreathModel::None}));
+  auto mapper = fx.posed->mapper(MappingMode::Inverse);
+  REQUIRE(mapper);
+  auto gpu_map = SVX_REQUIRE_OK(RigPointMapping::create(ctx, fx.posed->field()));
+  SVX_REQUIRE_OK(gpu_map->set(*mapper));
+  std::vector<glm::vec4> points;
+  for (const glm::dvec3& p : test::stretched_side_points(fx.posed->field(), *mapper))
+    points.emplace_back(glm::vec3(p), 0.0f);
+  REQUIRE(points.size() >= 50);
+  auto mapped = SVX_REQUIRE_OK(gpu_map->map_points(ctx, points));
+  size_t back = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const glm::vec4 g = mapped[i];
+    if (g.w > 0.0f && glm::length(mapper->forward(glm::dvec3(g)) - glm::dvec3(points[i])) <= 0.25 * test::kMapTestVoxelMm)
+      ++back;
+  }
+  INFO(back << " of " << points.size() << " stretched points map back on the GPU");
+  CHECK(double(back) / double(points.size()) >= 0.9);
+  SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
+}
+
 TEST_CASE("a scan through the rig's mapping in the rest pose matches the static scan", "[mapping][vulkan]") {
   auto& fx = test::phantom_rig();
   auto ctx = gpu::test::make_test_context();

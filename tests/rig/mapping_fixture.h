@@ -52,4 +52,32 @@ inline std::vector<glm::dvec3> body_rest_samples(const OwnershipField& field, si
   return out;
 }
 
+// Posed images of the blended body voxels whose posed image no blending bone's rigid inverse sends into
+// its own or a relative's rest voxels (the stretched outer side of a strongly bent joint): an inversion
+// that starts only from such inverses finds nothing there.
+inline std::vector<glm::dvec3> stretched_side_points(const OwnershipField& field, const RestMapper& mapper) {
+  const Deformation& def = mapper.deformation();
+  const Skeleton& s = field.skeleton();
+  const LabelVolume& owners = field.owners();
+  const IndexBox box = owners.active_bbox();
+  std::vector<glm::dvec3> out;
+  for (int k = box.min.z; k <= box.max.z; ++k)
+    for (int j = box.min.y; j <= box.max.y; ++j)
+      for (int i = box.min.x; i <= box.max.x; ++i) {
+        if (owners.label_at({i, j, k}) == kNoOwner) continue;
+        const glm::dvec3 q = owners.index_to_world(glm::dvec3(i, j, k));
+        const JointWeights w = field.weights_at(q);
+        if (w.count < 2) continue;
+        const glm::dvec3 p = mapper.forward(q);
+        bool started = false;
+        for (int n = 0; n < w.count && !started; ++n) {
+          const int b = w.joints[size_t(n)];
+          const int o = field.owner_at_world(glm::dvec3(glm::inverse(def.skinning[size_t(b)]) * glm::dvec4(p, 1.0)));
+          started = o >= 0 && (o == b || s.joints[size_t(o)].parent == b || s.joints[size_t(b)].parent == o);
+        }
+        if (!started) out.push_back(p);
+      }
+  return out;
+}
+
 }  // namespace sonovox::test
