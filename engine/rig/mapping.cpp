@@ -7,6 +7,7 @@
 #include <glm/glm.hpp>
 
 #include "rig_map_internal.h"
+#include "rig_skin_internal.h"
 #include "sonovox/rig/skinning.h"
 
 namespace sonovox {
@@ -35,7 +36,7 @@ std::vector<MapJoint> map_joints(const OwnershipField& field, const Deformation&
                                  const std::vector<double>& reach_mm) {
   const Skeleton& s = field.skeleton();
   std::vector<MapJoint> out(s.joints.size());
-  const auto table = rig_joint_table(field, deformation);
+  const auto geometry = rig_internal::joint_geometry(s);  // blend radii (no skinning matrices needed)
   for (size_t j = 0; j < out.size(); ++j) {
     MapJoint& m = out[j];
     m.skinning = deformation.skinning[j];
@@ -52,7 +53,7 @@ std::vector<MapJoint> map_joints(const OwnershipField& field, const Deformation&
       for (int c = 0; c < 3; ++c) rel[c] = glm::normalize(rel[c]);
       const double angle = std::acos(std::clamp(0.5 * (rel[0][0] + rel[1][1] + rel[2][2] - 1.0), -1.0, 1.0));
       if (angle > glm::radians(double(gpu::shader::kRigMapBendDeg)))
-        m.bend_radius_mm = double(gpu::shader::kRigMapBendZone) * double(table[j].head_radius.w);
+        m.bend_radius_mm = double(gpu::shader::kRigMapBendZone) * double(geometry[j].head_radius.w);
     }
   }
   return out;
