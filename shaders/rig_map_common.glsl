@@ -84,9 +84,9 @@ vec3 fixed_point(int candidate, vec3 p, vec3 q) {
 }
 
 // Damped Newton steps on F(q) - p (finite-difference Jacobian); returns the residual.
-float newton(vec3 p, inout vec3 q, float res) {
+float newton(vec3 p, inout vec3 q, float res, float target, uint steps) {
   int owner;
-  for (uint it = 0u; it < P.counts_colliders.y && res > P.accept.x; ++it) {
+  for (uint it = 0u; it < steps && res > target; ++it) {
     vec3 f0 = forward(q, owner);
     float h = 0.25 * P.field_origin_voxel.w;
     mat3 jac;
@@ -114,8 +114,20 @@ float newton(vec3 p, inout vec3 q, float res) {
 }
 
 // The rest point, w = 1 inside the body, 0 outside. Same candidate order and passes as invert_point(),
-// except that the bone accepted for the previous point of the chunk (`hint`) is tried first.
+// except that the bone accepted for the previous point of the chunk (`hint`) is tried first. An accepted
+// point whose residual is above P.accept.y is polished by up to P.counts_colliders.z more Newton steps
+// (InverseOptions::converge_voxels: where the pose crushes tissue, the inner side of a 90-degree hip, a
+// quarter-voxel residual in posed space is most of a rest voxel). Newton has one call site (lavapipe
+// inlines each).
 vec4 map_inverse(vec3 p, inout int hint) {
+  bool found = false;
+  vec3 fq = vec3(0.0);  // the accepted point and its residual
+  float fres = 0.0;
+  // The hinted bone's fixed point, kept for the candidate loop (same start, same result).
+  int hinted = -1;
+  vec3 hint_q = vec3(0.0);
+  float hint_res = 0.0;
+  int hint_owner = -1;
   if (hint >= 0) {
     vec3 q0 = xform(svx_rig_joints[hint].inverse_skinning, p);
     int o = owner_at(q0);
@@ -126,74 +138,105 @@ vec4 map_inverse(vec3 p, inout int hint) {
       // Rigid region of the hinted bone, no breathing there: q0 is exact.
       bool breathing = P.counts.w != 0u && dot(svx_breath_offset(P.breath, q0), vec3(1.0)) != 0.0;
       if (j.x == uint(hint) && w.x >= 1.0 && !breathing) return vec4(q0, 1.0);
-      vec3 q = fixed_point(hint, p, q0);
-      int owner;
-      float res = length(forward(q, owner) - p);
-      if (owner >= 0 && res <= P.accept.x) return vec4(q, 1.0);
+      hint_q = fixed_point(hint, p, q0);
+      hint_res = length(forward(hint_q, hint_owner) - p);
+      hinted = hint;
+      if (hint_owner >= 0 && hint_res <= P.accept.x) {
+        found = true;
+        fq = hint_q;
+        fres = hint_res;
+      }
     }
-  }
-  float score[kRigMapMaxCandidates];
-  int cand[kRigMapMaxCandidates];
-  uint n = 0u;
-  uint max_c = min(P.counts.z, kRigMapMaxCandidates);
-  for (uint j = 0u; j < P.counts.x; ++j) {
-    vec4 hr = map_joints[2u * j];
-    if (hr.w <= 0.0) continue;
-    float reach = hr.w + kRigMapReachMarginMm;
-    float d = segment_distance(hr.xyz, map_joints[2u * j + 1u].xyz, p);
-    if (d > reach) continue;
-    float s = d / reach;
-    // insertion into the sorted list of the best max_c (stable: equal scores keep joint order)
-    if (n == max_c && s >= score[n - 1u]) continue;
-    if (n < max_c) n++;
-    int k = int(n) - 1;
-    while (k > 0 && score[k - 1] > s) {
-      score[k] = score[k - 1];
-      cand[k] = cand[k - 1];
-      k--;
-    }
-    score[k] = s;
-    cand[k] = int(j);
   }
   vec3 best = vec3(0.0);
   float best_res = 3.0e38;
   bool have = false;
-  // Starts inside the body (in the candidate's or a relative's voxels) first; when none lands in the
-  // body and p lies in a bent joint's zone, the starts outside it (the outer side of a bend stretches
-  // tissue away from where either bone's rigid inverse looks). Only the first kind feed Newton.
-  for (uint c = 0u; c < 2u * n; ++c) {
-    bool outside_start = c >= n;
-    if (c == n && (have || !near_bend(p))) break;
-    int jc = cand[outside_start ? c - n : c];
-    vec3 q0 = xform(svx_rig_joints[jc].inverse_skinning, p);
-    int o0 = owner_at(q0);
-    if (outside_start ? o0 >= 0 : (o0 < 0 || !(o0 == jc || is_relative(o0, jc)))) continue;
-    vec3 q = fixed_point(jc, p, q0);
-    int owner;
-    float res = length(forward(q, owner) - p);
-    if (owner < 0) continue;
-    if (!outside_start && res < best_res) {
-      best_res = res;
-      best = q;
-      have = true;
+  if (!found) {
+    float score[kRigMapMaxCandidates];
+    int cand[kRigMapMaxCandidates];
+    uint n = 0u;
+    uint max_c = min(P.counts.z, kRigMapMaxCandidates);
+    for (uint j = 0u; j < P.counts.x; ++j) {
+      vec4 hr = map_joints[2u * j];
+      if (hr.w <= 0.0) continue;
+      float reach = hr.w + kRigMapReachMarginMm;
+      float d = segment_distance(hr.xyz, map_joints[2u * j + 1u].xyz, p);
+      if (d > reach) continue;
+      float s = d / reach;
+      // insertion into the sorted list of the best max_c (stable: equal scores keep joint order)
+      if (n == max_c && s >= score[n - 1u]) continue;
+      if (n < max_c) n++;
+      int k = int(n) - 1;
+      while (k > 0 && score[k - 1] > s) {
+        score[k] = score[k - 1];
+        cand[k] = cand[k - 1];
+        k--;
+      }
+      score[k] = s;
+      cand[k] = int(j);
     }
-    if (res <= P.accept.x) {
-      hint = jc;
-      return vec4(q, 1.0);
+    // Starts inside the body (in the candidate's or a relative's voxels) first; when none lands in the
+    // body and p lies in a bent joint's zone, the starts outside it (the outer side of a bend stretches
+    // tissue away from where either bone's rigid inverse looks). Only the first kind feed Newton.
+    for (uint c = 0u; c < 2u * n; ++c) {
+      bool outside_start = c >= n;
+      if (c == n && (have || !near_bend(p))) break;
+      int jc = cand[outside_start ? c - n : c];
+      vec3 q0 = xform(svx_rig_joints[jc].inverse_skinning, p);
+      int o0 = owner_at(q0);
+      if (outside_start ? o0 >= 0 : (o0 < 0 || !(o0 == jc || is_relative(o0, jc)))) continue;
+      vec3 q;
+      int owner;
+      float res;
+      if (jc == hinted && !outside_start) {  // inside start: the hint's fixed point ran from this q0
+        q = hint_q;
+        owner = hint_owner;
+        res = hint_res;
+      } else {
+        q = fixed_point(jc, p, q0);
+        res = length(forward(q, owner) - p);
+      }
+      if (owner < 0) continue;
+      if (!outside_start && res < best_res) {
+        best_res = res;
+        best = q;
+        have = true;
+      }
+      if (res <= P.accept.x) {
+        hint = jc;
+        found = true;
+        fq = q;
+        fres = res;
+        break;
+      }
     }
   }
-  if (have && P.counts_colliders.y > 0u) {
-    vec3 q = best;
-    float res = newton(p, q, best_res);
+  // Round 0: Newton from the best start when none was accepted (to P.accept.x), or the polish of the
+  // accepted point; round 1: the polish of a point Newton made acceptable.
+  for (uint round = 0u; round < 2u; ++round) {
+    bool polish = found;
+    if (polish ? !(fres > P.accept.y && P.counts_colliders.z > 0u) : !(have && P.counts_colliders.y > 0u)) break;
+    vec3 q = polish ? fq : best;
+    float r0 = polish ? fres : best_res;
+    float res = newton(p, q, r0, polish ? P.accept.y : P.accept.x, polish ? P.counts_colliders.z : P.counts_colliders.y);
     int owner;
     forward(q, owner);
-    if (owner >= 0 && res < best_res) {
-      best = q;
-      best_res = res;
+    if (owner >= 0 && res < r0) {
+      if (polish) {
+        fq = q;
+        fres = res;
+      } else {
+        best = q;
+        best_res = res;
+      }
     }
-    if (best_res <= P.accept.x) return vec4(best, 1.0);
+    if (polish) break;
+    if (best_res > P.accept.x) break;
+    found = true;
+    fq = best;
+    fres = best_res;
   }
-  return vec4(best, 0.0);
+  return found ? vec4(fq, 1.0) : vec4(best, 0.0);
 }
 
 #endif

@@ -349,8 +349,8 @@ struct RigMapGridPush {
 struct RigMapParams {
   vec4 field_origin_voxel;  // owners grid: xyz world position of voxel (0,0,0)'s centre, w voxel size (mm)
   uvec4 counts;             // x joints, y fixed-point iterations, z candidates per sample, w breathing on
-  uvec4 counts_colliders;   // x spheres or hulls; y Newton steps (inverse)
-  vec4 accept;              // x: largest accepted round-trip residual (mm)
+  uvec4 counts_colliders;   // x spheres or hulls; y Newton steps (inverse); z polish steps
+  vec4 accept;              // x: largest accepted round-trip residual (mm); y: polish target (mm)
   RigBreathGpu breath;
 };
 // --- end rig: mapping --------------------------------------------------------------------------------

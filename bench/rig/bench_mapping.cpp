@@ -1,6 +1,7 @@
 // bench_mapping: accuracy and speed of the posed -> rest mapping (sphere, hull, inverse).
 //
-// Accuracy: the ground truth pushes every rest-pose voxel (N x N x N sub-voxel points, --splat N, default 2)
+// Accuracy: the ground truth pushes every rest-pose voxel (N x N x N sub-voxel points, --splat N, default 2),
+// and the air voxels touching the body (as air, moved with a neighbouring body voxel's bone weights),
 // through the forward deformation into a posed grid (splat, nearest point per posed voxel; holes inside the
 // posed body filled from their nearest written neighbours; folds — posed voxels reached from rest points
 // more than 3 voxels apart — keep the nearest label of each of two sheets), then
@@ -9,7 +10,9 @@
 // slice of points, median of --runs.
 //
 //   bench_mapping [--body phantom:2|DIR|FILE.vdb] [--rig phantom|RIG.gltf] [--runs N (0: no timing)]
-//                 [--slices N] [--spacing-mm MM (record_grid node spacing)] [--splat N] [--case NAME] [--json]
+//                 [--slices N] [--spacing-mm MM (record_grid node spacing)] [--splat N] [--no-air-shell]
+//                 [--case NAME] [--json]
+// SVX_DIAG=1 in the environment adds diagnostics of the differing pixels (stderr samples, stdout counts).
 #include <algorithm>
 #include <atomic>
 #include <array>
@@ -41,8 +44,9 @@ struct Options {
   int slices = 5;  // per axis
   double spacing_mm = -1.0;  // record_grid node spacing (mm); < 0: the mapping's default
   std::string only;  // --case NAME: that case only
-  InverseOptions inverse;  // --candidates, --iterations, --newton
+  InverseOptions inverse;  // --candidates, --iterations, --newton, --polish
   int splat = 2;  // ground truth: splat x splat x splat points per rest voxel
+  bool air_shell = true;  // --no-air-shell: splat the body's voxels only (the truth before 2026-12-14 08:40)
   bool json = false;
 };
 
@@ -72,7 +76,33 @@ struct PosedGrid {
 
 constexpr int kFoldVoxels = 3;
 
-PosedGrid splat(const LabelVolume& body, const RestMapper& mapper, int sub) {
+// F(q) with `owner`'s blend weights: for an air voxel beside the body, moved like the body voxel it borders
+// (the mapping's fixed point weighs points outside the body the same way).
+glm::dvec3 forward_as(const RestMapper& mapper, int owner, const glm::dvec3& q) {
+  const JointWeights w = mapper.field().weights_for_owner(owner, q);
+  glm::dmat4 a(0.0);
+  for (int i = 0; i < w.count; ++i) a += double(w.weights[size_t(i)]) * mapper.deformation().skinning[w.joints[size_t(i)]];
+  return glm::dvec3(a * glm::dvec4(q + breath_offset(mapper.deformation().breath, q), 1.0));
+}
+
+// The owner joint of a neighbour (of 26) in the body when rest voxel i is air beside the body, else -1.
+int shell_owner(const LabelVolume& body, const RestMapper& mapper, const glm::ivec3& i) {
+  if (body.label_at(i)) return -1;
+  // face neighbours first (the voxel the air touches most), then edges, then corners
+  for (int ring = 1; ring <= 3; ++ring)
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (std::abs(dx) + std::abs(dy) + std::abs(dz) != ring) continue;
+          const glm::ivec3 n = i + glm::ivec3(dx, dy, dz);
+          if (!body.label_at(n)) continue;
+          const int o = mapper.field().owner_at_world(body.index_to_world(glm::dvec3(n)));
+          if (o >= 0) return o;
+        }
+  return -1;
+}
+
+PosedGrid splat(const LabelVolume& body, const RestMapper& mapper, int sub, bool air_shell) {
   const IndexBox box = body.active_bbox();
   const double vox = body.voxel_mm();
   const glm::dvec3 origin = body.origin_mm();
@@ -120,30 +150,50 @@ PosedGrid splat(const LabelVolume& body, const RestMapper& mapper, int sub) {
   for (auto& a : nearest) a.store(~0ull, std::memory_order_relaxed);
   for (auto& a : first) a.store(-1, std::memory_order_relaxed);
   const glm::ivec3 rd = box.dims();
-  tbb::parallel_for(box.min.z, box.max.z + 1, [&](int k) {
-    for (int j = box.min.y; j <= box.max.y; ++j)
-      for (int i = box.min.x; i <= box.max.x; ++i) {
+  const int shell = air_shell ? 1 : 0;
+  tbb::parallel_for(box.min.z - shell, box.max.z + shell + 1, [&](int k) {
+    for (int j = box.min.y - shell; j <= box.max.y + shell; ++j)
+      for (int i = box.min.x - shell; i <= box.max.x + shell; ++i) {
         const uint8_t l = body.label_at({i, j, k});
-        if (!l) continue;
+        // The air voxels beside the body are splatted too (label 0): the body's surface in the truth is then
+        // where a body point and an air point land equally near, not up to a reach beyond the last body
+        // point (the truth's body was about 0.1 voxel fatter than the deformed body, counted against
+        // every method as "reads air").
+        const int air_owner = l || !air_shell ? -1 : shell_owner(body, mapper, {i, j, k});
+        if (!l && air_owner < 0) continue;
         const int64_t rest_key = int64_t(i - box.min.x) + int64_t(rd.x) * (int64_t(j - box.min.y) + int64_t(rd.y) * (k - box.min.z));
         for (int sz = 0; sz < sub; ++sz)
           for (int sy = 0; sy < sub; ++sy)
             for (int sx = 0; sx < sub; ++sx) {
               const glm::dvec3 off = (glm::dvec3(sx, sy, sz) + 0.5) / double(sub) - 0.5;
               glm::dvec3 f;
-              const glm::ivec3 idx = posed_index(glm::dvec3(i, j, k) + off, &f);
+              glm::ivec3 idx;
+              if (l) {
+                idx = posed_index(glm::dvec3(i, j, k) + off, &f);
+              } else {
+                f = (forward_as(mapper, air_owner, body.index_to_world(glm::dvec3(i, j, k) + off)) - origin) / vox;
+                idx = glm::ivec3(glm::floor(f + 0.5));
+              }
               const double dist = glm::length(f - glm::dvec3(idx));
               if (dist > reach || !g.in(idx)) continue;
               const size_t at = g.at(idx);
+              const float dist_f = float(dist);
+              uint32_t bits;
+              std::memcpy(&bits, &dist_f, 4);
+              if (!l) {  // air: competes for the nearest point of sheet 0, defines no sheet
+                auto& slot = nearest[2 * at];
+                uint64_t cur = slot.load(std::memory_order_relaxed);
+                const uint64_t key = uint64_t(bits) << 8;
+                while (key < cur && !slot.compare_exchange_weak(cur, key, std::memory_order_relaxed)) {
+                }
+                continue;
+              }
               int64_t expected = -1;
               first[at].compare_exchange_strong(expected, rest_key, std::memory_order_relaxed);
               const int64_t ref = expected < 0 ? rest_key : expected;
               const glm::ivec3 r0(int(ref % rd.x), int((ref / rd.x) % rd.y), int(ref / (int64_t(rd.x) * rd.y)));
               const glm::ivec3 d = glm::abs(glm::ivec3(i, j, k) - box.min - r0);
               const int sheet = std::max({d.x, d.y, d.z}) > kFoldVoxels ? 1 : 0;
-              const float dist_f = float(dist);
-              uint32_t bits;
-              std::memcpy(&bits, &dist_f, 4);
               const uint64_t key = (uint64_t(bits) << 8) | l;
               auto& slot = nearest[2 * at + size_t(sheet)];
               uint64_t cur = slot.load(std::memory_order_relaxed);
@@ -154,11 +204,13 @@ PosedGrid splat(const LabelVolume& body, const RestMapper& mapper, int sub) {
   });
   g.label.assign(n, 0);
   g.sheets.assign(n, {0, 0});
+  std::vector<uint8_t> reached(n, 0);  // a body or an air point reached the voxel (not a hole)
   for (size_t at = 0; at < n; ++at) {
     const uint64_t a = nearest[2 * at].load(), b = nearest[2 * at + 1].load();
     const uint64_t m = std::min(a, b);
+    reached[at] = m != ~0ull;
     if (m != ~0ull) g.label[at] = uint8_t(m & 0xff);
-    if (a != ~0ull && b != ~0ull) g.sheets[at] = {uint8_t(a & 0xff), uint8_t(b & 0xff)};
+    if (a != ~0ull && b != ~0ull && (a & 0xff) && (b & 0xff)) g.sheets[at] = {uint8_t(a & 0xff), uint8_t(b & 0xff)};
   }
   // Holes: an unwritten voxel with written neighbours on most sides takes its nearest written neighbour's
   // label (face neighbours first, then edges, then corners). Two passes close the cracks a stretch opens.
@@ -168,7 +220,7 @@ PosedGrid splat(const LabelVolume& body, const RestMapper& mapper, int sub) {
       for (int j = g.lo.y + 1; j < g.lo.y + g.dims.y - 1; ++j)
         for (int i = g.lo.x + 1; i < g.lo.x + g.dims.x - 1; ++i) {
           const glm::ivec3 c(i, j, k);
-          if (g.label[g.at(c)]) continue;
+          if (g.label[g.at(c)] || reached[g.at(c)]) continue;
           int written = 0, best_d = 4;
           uint8_t best = 0;
           for (int dz = -1; dz <= 1; ++dz)
@@ -215,6 +267,13 @@ struct Agreement {
   // Of the differing pixels: the mapping found no rest point (reads air); it found one whose forward image
   // misses the pixel by more than 0.25 voxel; it found an exact one (a preimage with another label).
   uint64_t differ_air = 0, differ_inexact = 0, differ_exact = 0;
+  // Of the air ones: the truth's voxel has a 6-neighbour outside the truth's body (the skin's last voxel,
+  // where the truth's and the mapping's surfaces differ by a fraction of a voxel).
+  uint64_t differ_air_surface = 0;
+  // SVX_DIAG only: of the air ones, those the CPU reference maps, and maps to the truth's label; the exact
+  // ones outside folds and ties, those within 0.05 voxel of p, and those the CPU reference gets right.
+  uint64_t diag_cpu_found = 0, diag_cpu_right = 0;
+  uint64_t diag_other = 0, diag_other_tight = 0, diag_other_cpu_right = 0;
   // Of the exact ones: the rest point lies on a face between two rest voxels (within kTieVoxels), and the
   // voxel across that face has the truth's label. Nearest-voxel sampling is a tie there: 90-degree turns
   // about a joint that sits on a face of the lattice send posed voxel centres exactly onto rest faces, and
@@ -240,6 +299,17 @@ bool face_tie(const LabelVolume& body, const glm::dvec3& q, uint8_t label) {
   return false;
 }
 
+// The truth's voxel i is in its body and has a face neighbour outside it.
+bool on_truth_surface(const PosedGrid& g, const glm::ivec3& i) {
+  for (int a = 0; a < 3; ++a)
+    for (int s : {-1, 1}) {
+      glm::ivec3 n = i;
+      n[a] += s;
+      if (!g.in(n) || !g.label[g.at(n)]) return true;
+    }
+  return false;
+}
+
 // Labels sampled through the GPU mapping at every lattice point of each plane, compared inside the posed
 // body. grid_stride > 0: the plane goes through record_grid as a lattice with that node stride.
 Result<Agreement> compare(gpu::Context& ctx, RigPointMapping& gpu_map, const LabelVolume& body, const PosedGrid& g,
@@ -250,12 +320,14 @@ Result<Agreement> compare(gpu::Context& ctx, RigPointMapping& gpu_map, const Lab
     std::vector<glm::vec4> pts;
     std::vector<uint8_t> truth;
     std::vector<std::array<uint8_t, 2>> sheets;
+    std::vector<glm::ivec3> lattice_index;
     for (int jv = g.lo[v]; jv < g.lo[v] + g.dims[v]; ++jv)
       for (int ju = g.lo[u]; ju < g.lo[u] + g.dims[u]; ++ju) {
         glm::ivec3 idx(0);
         idx[pl.axis] = pl.index;
         idx[u] = ju;
         idx[v] = jv;
+        lattice_index.push_back(idx);
         truth.push_back(g.label[g.at(idx)]);  // 0: outside the posed body, not compared
         sheets.push_back(g.sheets[g.at(idx)]);
         pts.emplace_back(glm::vec3(g.origin + g.voxel * glm::dvec3(idx)), 0.0f);
@@ -278,16 +350,27 @@ Result<Agreement> compare(gpu::Context& ctx, RigPointMapping& gpu_map, const Lab
         const glm::vec4 q = (*mapped)[i];
         if (q.w <= 0.0f) {
           ++a.differ_air;
-          if (std::getenv("SVX_DIAG") && a.differ_air % 50 == 1) {
+          a.differ_air_surface += on_truth_surface(g, lattice_index[i]);
+          if (std::getenv("SVX_DIAG")) {  // does the CPU reference (double precision, no hint) find it?
             auto cpu = forward.map(glm::dvec3(pts[i]));
-            std::fprintf(stderr, "air: plane %d/%d p=(%.1f,%.1f,%.1f) truth %u cpu %s\n", pl.axis, pl.index, pts[i].x,
-                         pts[i].y, pts[i].z, truth[i], cpu ? "found" : "air");
+            a.diag_cpu_found += cpu.has_value();
+            a.diag_cpu_right += cpu && body.label_at_world(*cpu) == truth[i];
+            if (a.differ_air % 50 == 1)
+              std::fprintf(stderr, "air: plane %d/%d p=(%.1f,%.1f,%.1f) truth %u cpu %s\n", pl.axis, pl.index,
+                           pts[i].x, pts[i].y, pts[i].z, truth[i], cpu ? "found" : "air");
           }
         } else {
           const double miss = glm::length(forward.forward(glm::dvec3(q)) - glm::dvec3(pts[i])) / g.voxel;
           (miss > 0.25 ? a.differ_inexact : a.differ_exact)++;
-          a.differ_tie += miss <= 0.25 && !(folded && (got == sheets[i][0] || got == sheets[i][1])) &&
-                          face_tie(body, glm::dvec3(q), truth[i]);
+          const bool tie = miss <= 0.25 && !(folded && (got == sheets[i][0] || got == sheets[i][1])) &&
+                           face_tie(body, glm::dvec3(q), truth[i]);
+          a.differ_tie += tie;
+          if (std::getenv("SVX_DIAG") && miss <= 0.25 && !tie && !folded) {
+            ++a.diag_other;
+            a.diag_other_tight += miss <= 0.05;
+            auto cpu = forward.map(glm::dvec3(pts[i]));
+            a.diag_other_cpu_right += cpu && body.label_at_world(*cpu) == truth[i];
+          }
         }
       }
     }
@@ -384,7 +467,7 @@ int run(const Options& o) {
       return std::fprintf(stderr, "bench_mapping: %s\n", st.error().message.c_str()), 1;
     auto inverse = posed->mapper(MappingMode::Inverse);
     if (!inverse) return std::fprintf(stderr, "bench_mapping: %s\n", inverse.error().message.c_str()), 1;
-    const PosedGrid truth = splat(*body, *inverse, o.splat);
+    const PosedGrid truth = splat(*body, *inverse, o.splat, o.air_shell);
     const auto planes = planes_of(truth, o.slices);
     nlohmann::json row;
     for (MappingMode m : {MappingMode::Sphere, MappingMode::Hull, MappingMode::Inverse}) {
@@ -402,6 +485,7 @@ int run(const Options& o) {
                               {"differing_pixels", ag.inside - ag.same},
                               {"fold_tolerant_agreement_percent", ag.fold_tolerant_percent()},
                               {"differing_air", ag.differ_air},
+                              {"differing_air_on_surface", ag.differ_air_surface},
                               {"differing_inexact", ag.differ_inexact},
                               {"differing_exact", ag.differ_exact},
                               {"differing_face_ties", ag.differ_tie},
@@ -411,17 +495,27 @@ int run(const Options& o) {
       auto print = [&](const char* method, const Agreement& ag) {
         if (o.json) return;
         std::printf("%-15s %-12s agreement %6.2f %% of %llu pixels; %llu differ, %llu of them in folds (%llu fold "
-                    "pixels); fold-tolerant %6.2f %%; differing: %llu air, %llu inexact, %llu exact (%llu face "
+                    "pixels); fold-tolerant %6.2f %%; differing: %llu air (%llu on the surface), %llu inexact, %llu exact (%llu face "
                     "ties); fold- and tie-tolerant %6.2f %%\n",
                     c.name.c_str(), method, ag.percent(), static_cast<unsigned long long>(ag.inside),
                     static_cast<unsigned long long>(ag.inside - ag.same),
                     static_cast<unsigned long long>(ag.folded_differ), static_cast<unsigned long long>(ag.folded),
                     ag.fold_tolerant_percent(), static_cast<unsigned long long>(ag.differ_air),
+                    static_cast<unsigned long long>(ag.differ_air_surface),
                     static_cast<unsigned long long>(ag.differ_inexact), static_cast<unsigned long long>(ag.differ_exact),
                     static_cast<unsigned long long>(ag.differ_tie), ag.tie_tolerant_percent());
         std::fflush(stdout);
       };
       print(std::string(mapping_mode_name(m)).c_str(), *agree);
+      if (std::getenv("SVX_DIAG"))
+        std::printf("  diag: of the %llu air pixels the CPU inverse maps %llu, %llu of them to the truth's label\n",
+                    static_cast<unsigned long long>(agree->differ_air), static_cast<unsigned long long>(agree->diag_cpu_found),
+                    static_cast<unsigned long long>(agree->diag_cpu_right));
+      if (std::getenv("SVX_DIAG"))
+        std::printf("  diag: %llu exact differing pixels outside folds and ties, %llu of them within 0.05 voxel, the CPU "
+                    "reference right for %llu\n",
+                    static_cast<unsigned long long>(agree->diag_other), static_cast<unsigned long long>(agree->diag_other_tight),
+                    static_cast<unsigned long long>(agree->diag_other_cpu_right));
       if (m != MappingMode::Inverse) continue;
       // The lattice path (record_grid) at the node spacing the mapping asks for.
       const uint32_t stride = std::max(1u, uint32_t(std::lround((*gpu_map)->grid_spacing_mm() / truth.voxel)));
@@ -478,9 +572,13 @@ int main(int argc, char** argv) {
     else if (a == "--candidates") o.inverse.max_candidates = std::stoi(next());
     else if (a == "--iterations") o.inverse.iterations = std::stoi(next());
     else if (a == "--newton") o.inverse.newton_steps = std::stoi(next());
+    else if (a == "--polish") o.inverse.polish_steps = std::stoi(next());
+    else if (a == "--no-air-shell") o.air_shell = false;
     else if (a == "--splat") o.splat = std::clamp(std::stoi(next()), 1, 6);
     else {
-      std::fprintf(stderr, "usage: bench_mapping [--body SPEC] [--rig SPEC] [--runs N] [--slices N] [--spacing-mm MM] [--splat N] [--case NAME] [--json]\n");
+      std::fprintf(stderr, "usage: bench_mapping [--body SPEC] [--rig SPEC] [--runs N] [--slices N] [--spacing-mm MM] "
+                           "[--splat N] [--no-air-shell] [--case NAME] [--candidates N] [--iterations N] [--newton N] "
+                           "[--polish N] [--json]\n");
       return 2;
     }
   }

@@ -1,5 +1,5 @@
 // Frames per second of the ultrasound pass on the built-in phantom (2 mm), as JSON on stdout:
-//   bench_scan [--frames N] [--lines L] [--samples S] [--image W]
+//   bench_scan [--frames N] [--lines L] [--samples S] [--image W] [--polish-steps N]
 // Modes, measured in the same run, alternating frame by frame so machine load hits both alike:
 //   static   rest-pose body, identity mapping (the product's path today)
 //   mapped   a per-sample GPU mapping pass (TranslationMapping, breathing-like motion): a cheap mapping
@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   ProbeDesc probe = probe_preset(ProbeType::Convex);
   probe.lines = 256;
   probe.samples = 1024;
+  int polish_steps = -1;  // < 0: InverseOptions' default
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     const int v = std::atoi(argv[i + 1]);
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
     else if (a == "--lines") probe.lines = uint32_t(v);
     else if (a == "--samples") probe.samples = uint32_t(v);
     else if (a == "--image") probe.image_width = probe.image_height = uint32_t(v);
+    else if (a == "--polish-steps") polish_steps = v;  // the inverse mapping's InverseOptions::polish_steps
     else { std::cerr << "unknown option " << a << "\n"; return 2; }
   }
   auto body = make_phantom({.voxel_mm = 2.0});
@@ -61,7 +63,9 @@ int main(int argc, char** argv) {
 #ifdef SONOVOX_HAVE_RIG
   auto rig = load_rig_spec("phantom");
   if (!rig) { std::cerr << rig.error().message << "\n"; return 1; }
-  auto posed = PosedBody::create(*body, std::move(*rig));
+  PosedBodyOptions posed_options;
+  if (polish_steps >= 0) posed_options.inverse.polish_steps = polish_steps;
+  auto posed = PosedBody::create(*body, std::move(*rig), posed_options);
   if (!posed) { std::cerr << posed.error().message << "\n"; return 1; }
   auto pose = load_pose_spec("arms_raised_90");
   if (!pose) { std::cerr << pose.error().message << "\n"; return 1; }

@@ -142,6 +142,21 @@ InverseResult invert_point(const OwnershipField& field, const Deformation& defor
   // joint's zone, the candidates whose inverse lands outside the body are refined the same way (the
   // outer side of a bend stretches tissue away from where either bone's rigid inverse looks); they do
   // not feed pass 2, Newton from the best of pass 1 (fast-turning blends).
+  // An accepted point, refined towards the convergence target (it stays accepted: Newton only improves).
+  const double converge_mm = options.converge_voxels * field.owners().voxel_mm();
+  auto accepted = [&](glm::dvec3 q, double res, int joint) -> InverseResult {
+    if (res > converge_mm && options.polish_steps > 0) {
+      glm::dvec3 qn = q;
+      const double rn = newton(field, deformation, p_mm, qn, res, converge_mm, options.polish_steps);
+      int owner = -1;
+      forward_point(field, deformation, qn, &owner);
+      if (owner >= 0 && rn < res) {
+        q = qn;
+        res = rn;
+      }
+    }
+    return {.inside = true, .rest = q, .residual_mm = res, .candidate = joint};
+  };
   InverseResult best;
   best.residual_mm = std::numeric_limits<double>::infinity();
   const size_t n = cands.size();
@@ -163,9 +178,7 @@ InverseResult invert_point(const OwnershipField& field, const Deformation& defor
       best.residual_mm = res;
       best.candidate = c.joint;
     }
-    if (res <= accept_mm) {
-      return {.inside = true, .rest = q, .residual_mm = res, .candidate = c.joint};
-    }
+    if (res <= accept_mm) return accepted(q, res, c.joint);
   }
   if (best.candidate >= 0 && options.newton_steps > 0) {
     glm::dvec3 q = best.rest;
@@ -176,7 +189,7 @@ InverseResult invert_point(const OwnershipField& field, const Deformation& defor
       best.rest = q;
       best.residual_mm = res;
     }
-    best.inside = best.residual_mm <= accept_mm;
+    if (best.residual_mm <= accept_mm) return accepted(best.rest, best.residual_mm, best.candidate);
   }
   return best;
 }

@@ -155,8 +155,10 @@ Status RigPointMapping::set(const RestMapper& mapper) {
   p.field_origin_voxel = glm::vec4(m.field_origin_voxel);
   p.counts = glm::uvec4(uint32_t(table.size()), uint32_t(mapper.options().iterations),
                         uint32_t(mapper.options().max_candidates), def.breath.amount > 0.0 ? 1u : 0u);
-  p.counts_colliders = glm::uvec4(collider_count, uint32_t(std::max(0, mapper.options().newton_steps)), 0u, 0u);
-  p.accept = glm::vec4(float(mapper.options().accept_voxels * field.owners().voxel_mm()), 0.0f, 0.0f, 0.0f);
+  p.counts_colliders = glm::uvec4(collider_count, uint32_t(std::max(0, mapper.options().newton_steps)),
+                                  uint32_t(std::max(0, mapper.options().polish_steps)), 0u);
+  p.accept = glm::vec4(float(mapper.options().accept_voxels * field.owners().voxel_mm()),
+                       float(mapper.options().converge_voxels * field.owners().voxel_mm()), 0.0f, 0.0f);
   p.breath = to_gpu(def.breath);
   if (Status st = m.put(m.params, &p, sizeof(p), "rig map params"); !st) return st;
   m.ready = true;

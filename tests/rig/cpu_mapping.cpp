@@ -95,6 +95,49 @@ TEST_CASE("the stretched side of a flexed hip or knee maps back although no bone
   CHECK(double(back) / double(stretched) >= 0.9);
 }
 
+TEST_CASE("accepted points in the sitting pose's blend zones are polished to the convergence target", "[mapping]") {
+  // The fixed point stops at a quarter-voxel residual where it converges slowly (a 90-degree hip's blend);
+  // where that blend crushes tissue a quarter voxel in posed space is most of a rest voxel, so accepted
+  // points get up to InverseOptions::polish_steps more Newton steps towards converge_voxels.
+  auto& fx = test::phantom_rig();
+  auto pose = load_pose_spec("sitting");
+  REQUIRE(pose);
+  REQUIRE(fx.posed->set_pose(*pose, {.model = BreathModel::None}));
+  const OwnershipField& field = fx.posed->field();
+  std::vector<glm::dvec3> blended;
+  for (const glm::dvec3& q : test::body_rest_samples(field, 20000, 23))
+    if (field.weights_at(q).count >= 2) blended.push_back(q);
+  REQUIRE(blended.size() >= 1000);
+  // share of accepted points above the target; *near: share within 0.1 voxel of the true rest point
+  auto loose_share = [&](const InverseOptions& options, size_t* accepted, double* near) {
+    auto mapper = RestMapper::create(field, fx.posed->deformation(), MappingMode::Inverse, nullptr, options);
+    REQUIRE(mapper);
+    size_t loose = 0, n = 0;
+    double err = 0.0;
+    for (const glm::dvec3& q_true : blended) {
+      const glm::dvec3 p = mapper->forward(q_true);
+      const auto q = mapper->map(p);
+      if (!q) continue;
+      ++n;
+      err += glm::length(*q - q_true) <= 0.1 * test::kMapTestVoxelMm;
+      loose += glm::length(mapper->forward(*q) - p) > options.converge_voxels * test::kMapTestVoxelMm;
+    }
+    *accepted = n;
+    *near = n ? err / double(n) : 0.0;
+    return n ? double(loose) / double(n) : 1.0;
+  };
+  size_t n_on = 0, n_off = 0;
+  double err_on = 0.0, err_off = 0.0;
+  const double on = loose_share({}, &n_on, &err_on);
+  const double off = loose_share({.polish_steps = 0}, &n_off, &err_off);
+  INFO(blended.size() << " blended samples; above the target: " << 100.0 * on << " % polished ("
+       << n_on << " accepted, " << 100.0 * err_on << " % within 0.1 voxel of the true rest point), " << 100.0 * off << " % without ("
+       << n_off << " accepted, " << 100.0 * err_off << " %)");
+  CHECK(n_on >= n_off);  // polishing never loses an accepted point
+  CHECK(on <= 0.5 * off);
+  CHECK(err_on > err_off);
+}
+
 TEST_CASE("a posed limb maps back to the limb's rest tissue", "[mapping]") {
   auto& fx = test::phantom_rig();
   auto pose = load_pose_spec("arms_raised_90");

@@ -59,6 +59,11 @@ struct InverseOptions {
   int max_candidates = 4;          // bones tried per sample
   int newton_steps = 6;            // damped Newton steps after the fixed point when it did not converge
   double accept_voxels = 0.25;     // |F(q) - p| must be below this many field voxels
+  // An accepted rest point whose residual is above this many field voxels is refined by up to
+  // polish_steps more Newton steps: where the pose crushes tissue (the inner side of a 90-degree hip) a
+  // quarter-voxel residual in posed space is most of a rest voxel. 0 steps: off.
+  double converge_voxels = 0.02;
+  int polish_steps = 2;
 };
 
 // What a mapper gathers from the rest-pose ownership field once (per-joint reach, bone spheres): pass it
