@@ -32,6 +32,7 @@
 #include "sonovox/rig/mapping.h"
 #include "sonovox/rig/posed_body.h"
 #include "sonovox/volume/body.h"
+#include "rig/rig_map_internal.h"
 
 using namespace sonovox;
 
@@ -75,15 +76,6 @@ struct PosedGrid {
 };
 
 constexpr int kFoldVoxels = 3;
-
-// F(q) with `owner`'s blend weights: for an air voxel beside the body, moved like the body voxel it borders
-// (the mapping's fixed point weighs points outside the body the same way).
-glm::dvec3 forward_as(const RestMapper& mapper, int owner, const glm::dvec3& q) {
-  const JointWeights w = mapper.field().weights_for_owner(owner, q);
-  glm::dmat4 a(0.0);
-  for (int i = 0; i < w.count; ++i) a += double(w.weights[size_t(i)]) * mapper.deformation().skinning[w.joints[size_t(i)]];
-  return glm::dvec3(a * glm::dvec4(q + breath_offset(mapper.deformation().breath, q), 1.0));
-}
 
 // The owner joint of a neighbour (of 26) in the body when rest voxel i is air beside the body, else -1.
 int shell_owner(const LabelVolume& body, const RestMapper& mapper, const glm::ivec3& i) {
@@ -171,7 +163,10 @@ PosedGrid splat(const LabelVolume& body, const RestMapper& mapper, int sub, bool
               if (l) {
                 idx = posed_index(glm::dvec3(i, j, k) + off, &f);
               } else {
-                f = (forward_as(mapper, air_owner, body.index_to_world(glm::dvec3(i, j, k) + off)) - origin) / vox;
+                // moved like the body voxel it touches (the mapping's fixed point weighs points outside
+                // the body the same way)
+                const glm::dvec3 q = body.index_to_world(glm::dvec3(i, j, k) + off);
+                f = (rig_map_internal::forward_as_owner(mapper.field(), mapper.deformation(), air_owner, q) - origin) / vox;
                 idx = glm::ivec3(glm::floor(f + 0.5));
               }
               const double dist = glm::length(f - glm::dvec3(idx));

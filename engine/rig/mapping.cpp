@@ -63,8 +63,12 @@ glm::dvec3 forward_point(const OwnershipField& field, const Deformation& deforma
                          int* owner) {
   const int o = field.owner_at_world(q_mm);
   if (owner) *owner = o;
-  if (o < 0) return q_mm;
-  const JointWeights w = field.weights_for_owner(o, q_mm);
+  return o < 0 ? q_mm : forward_as_owner(field, deformation, o, q_mm);
+}
+
+glm::dvec3 forward_as_owner(const OwnershipField& field, const Deformation& deformation, int owner,
+                            const glm::dvec3& q_mm) {
+  const JointWeights w = field.weights_for_owner(owner, q_mm);
   const glm::dvec3 b = q_mm + breath_offset(deformation.breath, q_mm);
   return glm::dvec3(blended_matrix(deformation, w) * glm::dvec4(b, 1.0));
 }

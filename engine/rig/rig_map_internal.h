@@ -65,6 +65,9 @@ InverseResult invert_point(const OwnershipField& field, const Deformation& defor
 // F(q) with the field's weights at q; `owner` -1 means q is outside the body (F(q) = q then).
 glm::dvec3 forward_point(const OwnershipField& field, const Deformation& deformation, const glm::dvec3& q_mm,
                          int* owner = nullptr);
+// F(q) with `owner`'s blend weights at q, wherever q is (an owner's blend zones are defined everywhere).
+glm::dvec3 forward_as_owner(const OwnershipField& field, const Deformation& deformation, int owner,
+                            const glm::dvec3& q_mm);
 
 std::vector<MapJoint> map_joints(const OwnershipField& field, const Deformation& deformation,
                                  const std::vector<double>& reach_mm);

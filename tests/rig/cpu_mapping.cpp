@@ -78,9 +78,7 @@ TEST_CASE("inverse mapping round-trips within 0.25 voxel for >= 99.5 % of body s
 TEST_CASE("the stretched side of a flexed hip or knee maps back although no bone's rigid inverse lands there",
           "[mapping]") {
   auto& fx = test::phantom_rig();
-  auto pose = load_pose_spec("sitting");
-  REQUIRE(pose);
-  REQUIRE(fx.posed->set_pose(*pose, {.model = BreathModel::None}));
+  test::set_named_pose(fx, "sitting");
   auto mapper = fx.posed->mapper(MappingMode::Inverse);
   REQUIRE(mapper);
   const auto posed = test::stretched_side_points(fx.posed->field(), *mapper);
@@ -100,9 +98,7 @@ TEST_CASE("accepted points in the sitting pose's blend zones are polished to the
   // where that blend crushes tissue a quarter voxel in posed space is most of a rest voxel, so accepted
   // points get up to InverseOptions::polish_steps more Newton steps towards converge_voxels.
   auto& fx = test::phantom_rig();
-  auto pose = load_pose_spec("sitting");
-  REQUIRE(pose);
-  REQUIRE(fx.posed->set_pose(*pose, {.model = BreathModel::None}));
+  test::set_named_pose(fx, "sitting");
   const OwnershipField& field = fx.posed->field();
   std::vector<glm::dvec3> blended;
   for (const glm::dvec3& q : test::body_rest_samples(field, 20000, 23))
@@ -140,9 +136,7 @@ TEST_CASE("accepted points in the sitting pose's blend zones are polished to the
 
 TEST_CASE("a posed limb maps back to the limb's rest tissue", "[mapping]") {
   auto& fx = test::phantom_rig();
-  auto pose = load_pose_spec("arms_raised_90");
-  REQUIRE(pose);
-  REQUIRE(fx.posed->set_pose(*pose, {.model = BreathModel::None}));
+  test::set_named_pose(fx, "arms_raised_90");
   auto mapper = fx.posed->mapper(MappingMode::Inverse);
   REQUIRE(mapper);
   // Rest points of the left upper arm's voxels: after posing they sit elsewhere, and map back to where

@@ -54,9 +54,7 @@ TEST_CASE("GPU mapping finds the stretched side of a flexed hip or knee as the C
           "[mapping][vulkan]") {
   auto& fx = test::phantom_rig();
   auto ctx = gpu::test::make_test_context();
-  auto pose = load_pose_spec("sitting");
-  REQUIRE(pose);
-  REQUIRE(fx.posed->set_pose(*pose, {.model = BreathModel::None}));
+  test::set_named_pose(fx, "sitting");
   auto mapper = fx.posed->mapper(MappingMode::Inverse);
   REQUIRE(mapper);
   auto gpu_map = SVX_REQUIRE_OK(RigPointMapping::create(ctx, fx.posed->field()));

@@ -36,6 +36,13 @@ inline PhantomRig& phantom_rig() {
   return *rig;
 }
 
+// Puts the fixture's body in a shipped pose, without breathing.
+inline void set_named_pose(PhantomRig& fx, const char* name) {
+  auto pose = load_pose_spec(name);
+  REQUIRE(pose);
+  REQUIRE(fx.posed->set_pose(*pose, {.model = BreathModel::None}));
+}
+
 // `count` random rest points in body voxels (voxel centres jittered within the voxel), seeded.
 inline std::vector<glm::dvec3> body_rest_samples(const OwnershipField& field, size_t count, uint32_t seed) {
   const LabelVolume& owners = field.owners();
