@@ -91,6 +91,66 @@ Result<Buffer> Buffer::create(const Context& ctx, const BufferDesc& desc) {
   return buf;
 }
 
+Result<Buffer> Buffer::import_host(const Context& ctx, void* host, VkDeviceSize size, const BufferDesc& desc) {
+  const std::string what = std::string(desc.debug_name ? desc.debug_name : "buffer") + ", " + std::to_string(size) +
+                           " bytes of host memory";
+  if (!ctx.features().external_memory_host) {
+    return fail(ErrorCode::Unsupported, "Buffer::import_host (", what, "): VK_EXT_external_memory_host is not enabled on '",
+                ctx.info().name, "'");
+  }
+  const uint64_t align = ctx.limits().min_imported_host_pointer_alignment;
+  if (host == nullptr || size == 0 || align == 0 || reinterpret_cast<uintptr_t>(host) % align != 0 || size % align != 0) {
+    return fail(ErrorCode::InvalidArgument, "Buffer::import_host (", what, " at ", host,
+                "): pointer and size must be non-zero multiples of minImportedHostPointerAlignment (", align, ")");
+  }
+  const VkDevice device = ctx.device();
+  auto get_props = reinterpret_cast<PFN_vkGetMemoryHostPointerPropertiesEXT>(
+      vkGetDeviceProcAddr(device, "vkGetMemoryHostPointerPropertiesEXT"));
+  if (get_props == nullptr) {
+    return fail(ErrorCode::Unsupported, "Buffer::import_host (", what, "): vkGetMemoryHostPointerPropertiesEXT is missing");
+  }
+  VkMemoryHostPointerPropertiesEXT host_props{VK_STRUCTURE_TYPE_MEMORY_HOST_POINTER_PROPERTIES_EXT};
+  SVX_VK_TRY(get_props(device, VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT, host, &host_props),
+             "vkGetMemoryHostPointerPropertiesEXT (" + what + ")");
+
+  VkExternalMemoryBufferCreateInfo external{VK_STRUCTURE_TYPE_EXTERNAL_MEMORY_BUFFER_CREATE_INFO};
+  external.handleTypes = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
+  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  info.pNext = &external;
+  info.size = size;
+  info.usage = desc.usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  Buffer buf;
+  buf.s_.device = device;
+  buf.s_.serial = next_serial();
+  buf.s_.size = size;
+  buf.s_.usage = info.usage;
+  buf.s_.kind = MemoryKind::HostVisible;
+  SVX_VK_TRY(vkCreateBuffer(device, &info, nullptr, &buf.s_.buffer), "vkCreateBuffer (" + what + ")");
+  VkMemoryRequirements req{};
+  vkGetBufferMemoryRequirements(device, buf.s_.buffer, &req);
+  const uint32_t type = find_memory_type(ctx.memory_properties(), req.memoryTypeBits & host_props.memoryTypeBits,
+                                         VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, 0);
+  if (type == UINT32_MAX || req.size > size) {
+    return fail(ErrorCode::Unsupported, "Buffer::import_host (", what, "): no host-coherent memory type can hold it "
+                "(buffer types 0x", std::hex, req.memoryTypeBits, ", host pointer types 0x", host_props.memoryTypeBits,
+                std::dec, ", ", req.size, " bytes needed)");
+  }
+  VkImportMemoryHostPointerInfoEXT import{VK_STRUCTURE_TYPE_IMPORT_MEMORY_HOST_POINTER_INFO_EXT};
+  import.handleType = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
+  import.pHostPointer = host;
+  VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  alloc.pNext = &import;
+  alloc.allocationSize = size;
+  alloc.memoryTypeIndex = type;
+  SVX_VK_TRY(allocate_memory(device, &alloc, &buf.s_.memory, desc.debug_name), "vkAllocateMemory (import " + what + ")");
+  SVX_VK_TRY(vkBindBufferMemory(device, buf.s_.buffer, buf.s_.memory, 0), "vkBindBufferMemory");
+  buf.s_.mapped = host;
+  ctx.set_debug_name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(buf.s_.buffer), desc.debug_name);
+  ctx.set_debug_name(VK_OBJECT_TYPE_DEVICE_MEMORY, reinterpret_cast<uint64_t>(buf.s_.memory), desc.debug_name);
+  return buf;
+}
+
 Buffer Buffer::wrap(VkDevice device, VkBuffer buffer, VkDeviceMemory memory, VkDeviceSize size,
                     VkBufferUsageFlags usage, MemoryKind kind, void* mapped, VkDeviceAddress address,
                     Ownership ownership) {

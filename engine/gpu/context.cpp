@@ -132,6 +132,7 @@ Status create_device(Context::Impl& im) {
   if (has_extension(device_extensions(im.physical), "VK_KHR_portability_subset")) {
     extensions.push_back("VK_KHR_portability_subset");
   }
+  if (want.external_memory_host) extensions.push_back(VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME);
 
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo queue{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};

@@ -19,7 +19,8 @@ nlohmann::ordered_json features_json(const DeviceFeatures& f) {
   return {{"buffer_device_address", f.buffer_device_address},
           {"shader_int16", f.shader_int16},
           {"shader_int64", f.shader_int64},
-          {"storage_buffer_16bit_access", f.storage_buffer_16bit_access}};
+          {"storage_buffer_16bit_access", f.storage_buffer_16bit_access},
+          {"external_memory_host", f.external_memory_host}};
 }
 
 }  // namespace
@@ -93,6 +94,7 @@ std::string DeviceInfo::to_json() const {
       {"max_per_stage_storage_buffers", limits.max_per_stage_storage_buffers},
       {"min_storage_buffer_offset_alignment", limits.min_storage_buffer_offset_alignment},
       {"max_memory_allocation_size", limits.max_memory_allocation_size},
+      {"min_imported_host_pointer_alignment", limits.min_imported_host_pointer_alignment},
       {"timestamp_period_ns", limits.timestamp_period_ns},
       {"timestamp_valid_bits", limits.timestamp_valid_bits},
   };

@@ -38,6 +38,17 @@ uint32_t pick_compute_queue_family(VkPhysicalDevice physical, uint32_t* valid_bi
   return best;
 }
 
+bool has_device_extension(VkPhysicalDevice physical, const char* name) {
+  uint32_t n = 0;
+  if (vkEnumerateDeviceExtensionProperties(physical, nullptr, &n, nullptr) != VK_SUCCESS) return false;
+  std::vector<VkExtensionProperties> exts(n);
+  if (vkEnumerateDeviceExtensionProperties(physical, nullptr, &n, exts.data()) != VK_SUCCESS) return false;
+  for (const VkExtensionProperties& e : exts) {
+    if (std::string_view(e.extensionName) == name) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 DeviceInfo query_device_info(VkPhysicalDevice physical, uint32_t index) {
@@ -80,8 +91,13 @@ DeviceInfo query_device_info(VkPhysicalDevice physical, uint32_t index) {
   }
   info.usable = true;
 
-  // Vulkan 1.2 core: driver properties and maintenance3 through vkGetPhysicalDeviceProperties2.
+  // Vulkan 1.2 core: driver properties and maintenance3 through vkGetPhysicalDeviceProperties2 (and the
+  // host-pointer import's alignment where VK_EXT_external_memory_host is offered).
+  info.supported.external_memory_host = has_device_extension(physical, VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME);
+  VkPhysicalDeviceExternalMemoryHostPropertiesEXT host{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTERNAL_MEMORY_HOST_PROPERTIES_EXT};
   VkPhysicalDeviceMaintenance3Properties maint3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
+  maint3.pNext = info.supported.external_memory_host ? &host : nullptr;
   VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
   driver.pNext = &maint3;
   VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
@@ -91,6 +107,7 @@ DeviceInfo query_device_info(VkPhysicalDevice physical, uint32_t index) {
   info.driver_info = driver.driverInfo;
   info.driver_id = driver.driverID;
   limits.max_memory_allocation_size = maint3.maxMemoryAllocationSize;
+  if (info.supported.external_memory_host) limits.min_imported_host_pointer_alignment = host.minImportedHostPointerAlignment;
 
   VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
   VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};

@@ -15,6 +15,7 @@ add_library(sonovox_mesh STATIC
   mc_bricks.cpp
   mc_cpu.cpp
   mc_gpu.cpp
+  mc_gpu_output.cpp
   mc_gpu_pairs.cpp
   mesh_io.cpp)
 target_include_directories(sonovox_mesh

@@ -24,6 +24,11 @@ uint32_t& sonovox::mesh_internal::gpu_mask_split_for_tests() {
   return split;
 }
 
+bool& sonovox::mesh_internal::gpu_copy_outputs_for_tests() {
+  static bool copy = false;
+  return copy;
+}
+
 namespace sonovox {
 
 namespace {
@@ -77,14 +82,15 @@ Result<Pipelines> make_pipelines(gpu::Context& ctx, bool skin, uint32_t mask_spl
 // The buffers of one run; `binding()` lists them in binding order, outputs at a chunk's offsets.
 struct Buffers {
   std::array<gpu::Buffer, kBindings> b;
-  std::vector<gpu::StorageBinding> bindings(const McChunk* chunk = nullptr) const {
+  std::vector<gpu::StorageBinding> bindings(const McChunk* chunk = nullptr, const McOutputs* outputs = nullptr) const {
     std::vector<gpu::StorageBinding> out;
     for (uint32_t i = 0; i < kBindings; ++i) out.push_back({i, &b[i]});
     if (chunk) {
-      const VkDeviceSize v = (chunk->v1 - chunk->v0) * 12, t = (chunk->t1 - chunk->t0) * 12;
-      out[sh::kMcBindingPositions] = {sh::kMcBindingPositions, &b[sh::kMcBindingPositions], chunk->v0 * 12, std::max(v, kMcSlack)};
-      out[sh::kMcBindingNormals] = {sh::kMcBindingNormals, &b[sh::kMcBindingNormals], chunk->v0 * 12, std::max(v, kMcSlack)};
-      out[sh::kMcBindingTriangles] = {sh::kMcBindingTriangles, &b[sh::kMcBindingTriangles], chunk->t0 * 12, std::max(t, kMcSlack)};
+      const uint32_t at[3] = {sh::kMcBindingPositions, sh::kMcBindingNormals, sh::kMcBindingTriangles};
+      for (int k = 0; k < 3; ++k) {
+        const McOutputs::Binding o = outputs->binding(*chunk, k, b[at[k]]);
+        out[at[k]] = {at[k], o.buffer, o.offset, o.range};
+      }
     }
     return out;
   }
@@ -240,21 +246,36 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
   const uint64_t nv = offsets[size_t(np) * 2], nt = offsets[size_t(np) * 2 + 1];
   std::vector<uint32_t> layer_base(256, 0u);
   for (uint32_t l = 0; l < 256; ++l) layer_base[l] = offsets[size_t(pairs.label_first[l]) * 2];
-  for (Status s : {buf.set(ctx, sh::kMcBindingLayerBase, 256 * 4, "mc layer bases", layer_base.data()),
-                   buf.set(ctx, sh::kMcBindingPositions, nv * 12 + kMcSlack, "mc positions"),
-                   buf.set(ctx, sh::kMcBindingNormals, nv * 12 + kMcSlack, "mc normals"),
-                   buf.set(ctx, sh::kMcBindingTriangles, nt * 12 + kMcSlack, "mc triangles")}) {
-    if (!s) return s.error();
+  if (Status s = buf.set(ctx, sh::kMcBindingLayerBase, 256 * 4, "mc layer bases", layer_base.data()); !s) return s.error();
+  // In place where the device imports host memory (any failure there: the shared buffers).
+  McOutputs out;
+  if (!gpu_copy_outputs_for_tests()) {
+    if (auto in_place = mc_outputs_in_place(ctx, pairs, offsets, volume, mode.skin)) out = std::move(*in_place);
   }
-  const uint64_t chunk_bytes = gpu_output_chunk_bytes_for_tests();
-  const std::vector<McChunk> chunks = mc_plan_chunks(offsets, np, chunk_bytes ? std::min(chunk_bytes, range) : range);
+  if (!out.in_place) {
+    for (Status s : {buf.set(ctx, sh::kMcBindingPositions, nv * 12 + kMcSlack, "mc positions"),
+                     buf.set(ctx, sh::kMcBindingNormals, nv * 12 + kMcSlack, "mc normals"),
+                     buf.set(ctx, sh::kMcBindingTriangles, nt * 12 + kMcSlack, "mc triangles")}) {
+      if (!s) return s.error();
+    }
+  }
+  const uint64_t chunk_bytes = gpu_output_chunk_bytes_for_tests() ? std::min(gpu_output_chunk_bytes_for_tests(), range) : range;
+  std::vector<McChunk> chunks;
+  if (out.in_place) {  // chunks inside a layer, bound at multiples of 4 x 12 bytes into its arrays
+    for (uint32_t i = 0; i < uint32_t(out.ranges.size()); ++i) {
+      const McLayerRange& r = out.ranges[i];
+      for (const McChunk& c : mc_plan_chunks(offsets, r.p0, r.p1, r.v0, r.t0, 4, chunk_bytes, i)) chunks.push_back(c);
+    }
+  } else {  // chunks over every pair, bound at multiples of 16 x 12 bytes into the shared buffers
+    chunks = mc_plan_chunks(offsets, 0, np, 0, 0, 16, chunk_bytes, kMcAllLayers);
+  }
   auto emit_pool = gpu::DescriptorPool::create(
       ctx, {.max_sets = uint32_t(chunks.size()), .max_storage_buffers = uint32_t(chunks.size()) * kBindings,
             .debug_name = "mc emit"});
   if (!emit_pool) return emit_pool.error();
   std::vector<VkDescriptorSet> sets;
   for (const McChunk& c : chunks) {
-    auto set = make_set(ctx, *emit_pool, pipes->emit, buf.bindings(&c));
+    auto set = make_set(ctx, *emit_pool, pipes->emit, buf.bindings(&c, &out));
     if (!set) return set.error();
     sets.push_back(*set);
   }
@@ -278,6 +299,8 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
   });
   if (!st) return st.error();
   if (Status s = read_stages(*timer2, timing); !s) return s.error();
+  if (timing) timing->outputs_in_place = out.in_place;
+  if (out.in_place) return mc_finish_in_place(std::move(out), volume);
   return mc_unpack(pairs, offsets, buf.b[sh::kMcBindingPositions], buf.b[sh::kMcBindingNormals],
                    buf.b[sh::kMcBindingTriangles], volume, mode.skin);
 }

@@ -28,13 +28,50 @@ std::vector<uint32_t> mc_table_words();
 
 // Bytes past the end of the output buffers, so every chunk binds a non-empty range at its own offset.
 inline constexpr uint64_t kMcSlack = 64;
+
+// One output layer: its label, pairs and (global) vertex and triangle ranges.
+struct McLayerRange {
+  uint8_t label;
+  uint32_t p0, p1;
+  uint64_t v0, v1, t0, t1;
+};
+// The layers with vertices, in label order.
+std::vector<McLayerRange> mc_layer_ranges(const McPairs& pairs, const std::vector<uint32_t>& offsets);
+
 // A run of pairs whose vertices (12 bytes each per binding) and triangles fit one binding's range.
 struct McChunk {
   uint32_t first, count;
-  uint64_t v0, v1, t0, t1;  // vertex and triangle ranges bound (v0 and t0 multiples of 16: offsets aligned to 192 bytes)
+  uint64_t v0, v1, t0, t1;  // vertex and triangle ranges bound (global numbers)
+  uint32_t layer;           // index into the layer ranges (in-place outputs); kMcAllLayers otherwise
 };
+inline constexpr uint32_t kMcAllLayers = 0xffffffffu;
+// Chunks over pairs [p0, p1): the bound ranges start at v_base + a multiple of `align` vertices (and
+// t_base + a multiple of `align` triangles), so their byte offsets keep the binding's alignment.
 // `offsets`: the scan's per-pair exclusive (vertex, triangle) offsets and the totals after them.
-std::vector<McChunk> mc_plan_chunks(const std::vector<uint32_t>& offsets, uint32_t pairs, uint64_t range_bytes);
+std::vector<McChunk> mc_plan_chunks(const std::vector<uint32_t>& offsets, uint32_t p0, uint32_t p1, uint64_t v_base,
+                                    uint64_t t_base, uint32_t align, uint64_t range_bytes, uint32_t layer);
+
+// Where the emit pass writes. In place (VK_EXT_external_memory_host): straight into the layers' own
+// arrays, sized from the scan and imported as buffers, so nothing is copied afterwards and the memory is
+// faulted in once. Otherwise: three shared buffers over every layer, copied out by mc_unpack().
+struct McOutputs {
+  bool in_place = false;
+  std::vector<McLayerRange> ranges;
+  MeshSet set;                                      // in place: the layers being written
+  std::vector<std::array<gpu::Buffer, 3>> layer;    // in place: positions, normals, triangles per layer
+  std::vector<std::array<VkDeviceSize, 3>> layer_at; // in place: byte offset of each array in its buffer
+  // The binding (buffer, offset, range) of output k (0 positions, 1 normals, 2 triangles) for a chunk.
+  struct Binding {
+    const gpu::Buffer* buffer;
+    VkDeviceSize offset, range;
+  };
+  Binding binding(const McChunk& c, int k, const gpu::Buffer& shared) const;  // shared: output k's shared buffer
+};
+// The in-place outputs, or a reason why they cannot be had (the caller then uses shared buffers).
+Result<McOutputs> mc_outputs_in_place(gpu::Context& ctx, const McPairs& pairs, const std::vector<uint32_t>& offsets,
+                                      const LabelVolume& volume, bool skin);
+// After the emit: checks that every triangle names a vertex of its layer and names the layers.
+Result<MeshSet> mc_finish_in_place(McOutputs&& out, const LabelVolume& volume);
 
 // The layers from the emitted positions, normals and (layer-relative) triangles; a triangle's index
 // must name a vertex of its layer.

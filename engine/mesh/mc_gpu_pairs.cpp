@@ -1,15 +1,8 @@
-// The CPU side of the GPU marching cubes (engine/mesh/mc_gpu_internal.h): pair lists, output chunks
-// and unpacking the layers. Pairs come label by label, so a layer is one contiguous run of vertices
-// and triangles: unpacking is a copy per layer, without a remap.
+// The CPU side of the GPU marching cubes (engine/mesh/mc_gpu_internal.h): pair lists and the case
+// table. Pairs come label by label, so a layer is one contiguous run of vertices and triangles
+// (mc_gpu_output.cpp writes or copies them per layer, without a remap).
 #include <algorithm>
-#include <atomic>
 #include <bit>
-#include <cstring>
-
-#include <tbb/parallel_for.h>
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
 
 #include "mesh/mc_gpu_internal.h"
 
@@ -66,92 +59,6 @@ std::vector<uint32_t> mc_table_words() {
     }
   }
   return words;
-}
-
-std::vector<McChunk> mc_plan_chunks(const std::vector<uint32_t>& offsets, uint32_t n, uint64_t range_bytes) {
-  const uint64_t max_v = (range_bytes - kMcSlack) / 12, max_t = (range_bytes - kMcSlack) / 12;
-  std::vector<McChunk> chunks;
-  uint32_t b = 0;
-  while (b < n) {
-    McChunk c{b, 0, offsets[b * 2] & ~15u, 0, offsets[b * 2 + 1] & ~15u, 0};
-    uint32_t e = b;
-    while (e < n && offsets[(e + 1) * 2] - c.v0 <= max_v && offsets[(e + 1) * 2 + 1] - c.t0 <= max_t) ++e;
-    c.count = e - b;
-    c.v1 = offsets[e * 2];
-    c.t1 = offsets[e * 2 + 1];
-    chunks.push_back(c);
-    b = e;
-  }
-  return chunks;
-}
-
-namespace {
-
-// Asks Linux for transparent huge pages over the whole 2 MiB pages inside [data, data + bytes), before
-// they are first touched: an output layer is hundreds of megabytes, and faulting it in 4 KiB pages costs
-// more than writing it (1 mm body, all tissues: unpacking 2.0 -> 1.6 s). A hint; elsewhere nothing.
-// (Not for lavapipe's buffers: its memory is a memfd, shmem, which the hint does not reach.)
-void advise_huge_pages(const void* data, size_t bytes) {
-#ifdef __linux__
-  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
-  const uintptr_t lo = (reinterpret_cast<uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
-  const uintptr_t hi = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
-  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // a hint: failure is harmless
-#else
-  (void)data;
-  (void)bytes;
-#endif
-}
-
-// Copies [first, last) into v in one pass (no zero fill first), its storage in huge pages.
-template <class T>
-void copy_into(std::vector<T>& v, const T* first, const T* last) {
-  v.reserve(size_t(last - first));
-  advise_huge_pages(v.data(), v.capacity() * sizeof(T));
-  v.assign(first, last);
-}
-
-}  // namespace
-
-Result<MeshSet> mc_unpack(const McPairs& pairs, const std::vector<uint32_t>& offsets, const gpu::Buffer& positions,
-                          const gpu::Buffer& normals, const gpu::Buffer& triangles, const LabelVolume& volume,
-                          bool skin) {
-  const auto* gp = static_cast<const glm::vec3*>(positions.mapped());
-  const auto* gn = static_cast<const glm::vec3*>(normals.mapped());
-  const auto* gi = static_cast<const uint32_t*>(triangles.mapped());
-  struct Range {
-    uint8_t label;
-    uint64_t v0, v1, t0, t1;
-  };
-  std::vector<Range> ranges;
-  for (uint32_t l = 0; l < 256; ++l) {
-    const uint32_t p0 = pairs.label_first[l], p1 = pairs.label_first[l + 1];
-    if (p0 == p1 || offsets[size_t(p1) * 2] == offsets[size_t(p0) * 2]) continue;  // no vertices, no triangles
-    ranges.push_back({uint8_t(l), offsets[size_t(p0) * 2], offsets[size_t(p1) * 2], offsets[size_t(p0) * 2 + 1],
-                      offsets[size_t(p1) * 2 + 1]});
-  }
-  MeshSet set;
-  set.voxel_mm = volume.voxel_mm();
-  set.layers.resize(ranges.size());
-  std::atomic<bool> broken{false};
-  // Three copies per layer (positions, normals, indices), in parallel.
-  tbb::parallel_for(size_t(0), ranges.size() * 3, [&](size_t job) {
-    const Range& r = ranges[job / 3];
-    SurfaceMesh& m = set.layers[job / 3];
-    if (job % 3 == 0) copy_into(m.positions_mm, gp + r.v0, gp + r.v1);
-    if (job % 3 == 1) copy_into(m.normals, gn + r.v0, gn + r.v1);
-    if (job % 3 == 2) {
-      copy_into(m.indices, gi + r.t0 * 3, gi + r.t1 * 3);
-      const uint32_t nv = uint32_t(r.v1 - r.v0);
-      uint32_t worst = 0;
-      for (uint32_t i : m.indices) worst = std::max(worst, i);
-      if (worst >= nv) broken = true;
-    }
-  });
-  for (size_t i = 0; i < ranges.size(); ++i) set.layers[i].label = skin ? kSkinLayer : ranges[i].label;
-  if (broken) return fail(ErrorCode::Internal, "marching cubes (GPU): a triangle refers to a vertex outside its layer");
-  name_layers(set, volume.tissues());
-  return set;
 }
 
 }  // namespace sonovox::mesh_internal

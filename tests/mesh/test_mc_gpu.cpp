@@ -114,18 +114,54 @@ TEST_CASE("GPU marching cubes of the phantom's tissues equals the CPU reference 
 TEST_CASE("GPU marching cubes emitted in many chunks, row masks over two bindings, equals the CPU reference", "[vulkan]") {
   auto ctx = gpu::test::make_test_context();
   const LabelVolume v = mesh_test::make_random({45, 37, 40}, 22, {180, 84, 136}, 2, 0.2);
-  for (const LayerSelection& sel : {LayerSelection::all_labels(), LayerSelection::skin_only()}) {
-    auto cpu = marching_cubes_cpu(v, {sel});
-    REQUIRE(cpu.ok());
-    mesh_internal::gpu_output_chunk_bytes_for_tests() = sel.skin ? 32 * 1024 : 256 * 1024;  // several chunks
-    mesh_internal::gpu_mask_split_for_tests() = 40;  // most pairs' row masks in the second binding
-    auto gpu = marching_cubes_gpu(ctx, v, {sel});
-    mesh_internal::gpu_output_chunk_bytes_for_tests() = 0;
-    mesh_internal::gpu_mask_split_for_tests() = 0;
-    if (!gpu) FAIL(gpu.error().message);
-    CHECK(cpu->triangle_count() > (sel.skin ? 5'000u : 100'000u));  // more than one chunk holds
-    require_same(*gpu, *cpu, v);
+  // In place (the layers' own arrays imported as buffers; lavapipe has VK_EXT_external_memory_host) and
+  // through the shared buffers that are copied out.
+  for (bool copy : {false, true}) {
+    for (const LayerSelection& sel : {LayerSelection::all_labels(), LayerSelection::skin_only()}) {
+      INFO((copy ? "shared buffers, " : "in place, ") << (sel.skin ? "skin" : "all labels"));
+      auto cpu = marching_cubes_cpu(v, {sel});
+      REQUIRE(cpu.ok());
+      mesh_internal::gpu_output_chunk_bytes_for_tests() = sel.skin ? 32 * 1024 : 256 * 1024;  // several chunks
+      mesh_internal::gpu_mask_split_for_tests() = 40;  // most pairs' row masks in the second binding
+      mesh_internal::gpu_copy_outputs_for_tests() = copy;
+      GpuMeshTiming timing;
+      auto gpu = marching_cubes_gpu(ctx, v, {sel}, &timing);
+      mesh_internal::gpu_output_chunk_bytes_for_tests() = 0;
+      mesh_internal::gpu_mask_split_for_tests() = 0;
+      mesh_internal::gpu_copy_outputs_for_tests() = false;
+      if (!gpu) FAIL(gpu.error().message);
+      CHECK(timing.outputs_in_place == (!copy && ctx.features().external_memory_host));
+      CHECK(cpu->triangle_count() > (sel.skin ? 5'000u : 100'000u));  // more than one chunk holds
+      require_same(*gpu, *cpu, v);
+    }
   }
+  SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
+}
+
+TEST_CASE("GPU marching cubes writes its layers in place where the device imports host memory", "[vulkan]") {
+  auto ctx = gpu::test::make_test_context();
+  // lavapipe (the CI's driver) offers VK_EXT_external_memory_host: the in-place path must be the one taken.
+  if (ctx.info().driver_id == VK_DRIVER_ID_MESA_LLVMPIPE) REQUIRE(ctx.features().external_memory_host);
+  if (!ctx.features().external_memory_host) SKIP("the device does not offer VK_EXT_external_memory_host");
+  REQUIRE(ctx.limits().min_imported_host_pointer_alignment > 0);
+  const LabelVolume v = mesh_test::make_random({30, 28, 26}, 23, {180, 84}, 2, 0.2);
+  GpuMeshTiming timing;
+  auto gpu = marching_cubes_gpu(ctx, v, {LayerSelection::all_labels()}, &timing);
+  if (!gpu) FAIL(gpu.error().message);
+  CHECK(timing.outputs_in_place);
+  auto cpu = marching_cubes_cpu(v, {LayerSelection::all_labels()});
+  REQUIRE(cpu.ok());
+  require_same(*gpu, *cpu, v);
+  // An import whose pointer or size is off the alignment is refused with the alignment named.
+  const uint64_t align = ctx.limits().min_imported_host_pointer_alignment;
+  std::vector<uint8_t> bytes(size_t(align) * 3);
+  uint8_t* aligned = reinterpret_cast<uint8_t*>((reinterpret_cast<uintptr_t>(bytes.data()) + align - 1) / align * align);
+  auto bad = gpu::Buffer::import_host(ctx, aligned + 4, align, {.debug_name = "misaligned"});
+  REQUIRE_FALSE(bad.ok());
+  CHECK(bad.error().message.find("minImportedHostPointerAlignment (" + std::to_string(align) + ")") != std::string::npos);
+  auto good = gpu::Buffer::import_host(ctx, aligned, align, {.debug_name = "aligned"});
+  REQUIRE(good.ok());
+  CHECK(good->mapped() == aligned);
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }
 

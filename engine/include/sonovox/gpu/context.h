@@ -33,6 +33,7 @@ struct DeviceFeatures {
   bool shader_int16 = false;                 // VkPhysicalDeviceFeatures::shaderInt16
   bool shader_int64 = false;                 // VkPhysicalDeviceFeatures::shaderInt64
   bool storage_buffer_16bit_access = false;  // VkPhysicalDeviceVulkan11Features::storageBuffer16BitAccess
+  bool external_memory_host = false;         // VK_EXT_external_memory_host (Buffer::import_host)
 };
 
 // Handles a host engine already created (Unity's IUnityGraphicsVulkan hands these over). The Context
@@ -72,6 +73,7 @@ struct DeviceLimits {
   uint32_t max_per_stage_storage_buffers = 0;  // maxPerStageDescriptorStorageBuffers (0: not read)
   uint64_t min_storage_buffer_offset_alignment = 0;
   uint64_t max_memory_allocation_size = 0;     // VkPhysicalDeviceMaintenance3Properties
+  uint64_t min_imported_host_pointer_alignment = 0;  // VK_EXT_external_memory_host (0: not supported)
   float timestamp_period_ns = 0.0f;            // nanoseconds per timestamp tick
   uint32_t timestamp_valid_bits = 0;           // of the compute queue family; 0: no timestamps
 };

@@ -31,6 +31,9 @@ Result<MeshSet> marching_cubes_cpu(const LabelVolume& volume, const MarchingCube
 struct GpuMeshTiming {
   double gpu_ms = 0.0;               // the GPU's own time (timestamps) for all stages
   std::vector<std::pair<std::string, double>> stages_ms;  // per stage
+  // The emit pass wrote straight into the layers' arrays (VK_EXT_external_memory_host); otherwise into
+  // shared buffers that were then copied out.
+  bool outputs_in_place = false;
 };
 
 // Same triangles as marching_cubes_cpu (up to order), computed in compute shaders.
