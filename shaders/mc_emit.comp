@@ -44,6 +44,7 @@ uint vertex_index(uint pair, ivec3 o, uint axis) {
 }
 
 shared uint block_rows[121];  // load_row(block, X, Y) at (X + 1) * 11 + Y + 1
+shared uint nb_pair[8];       // pair_of(owners[block * 12 + nb], label) of the blocks b + (nb & 1, nb >> 1 & 1, nb >> 2)
 // R[i][j]: row (x - 1 + i, y - 1 + j) as load_row() gives it (bit Z + 1 = voxel Z).
 uint R[4][4];
 int voxel(uint r, int z) { return int((r >> uint(z + 1)) & 1u); }
@@ -69,6 +70,10 @@ void main() {
   const int y = int(e % kMcEmitLanes);
   // Whole workgroups are in or out (count is a multiple of kMcEmitLanes): the barrier is uniform.
   for (int k = y; k < 121; k += int(kMcEmitLanes)) block_rows[k] = load_row(block, k / 11 - 1, k % 11 - 1, label);
+  if (y >= 1) {  // the neighbours' pairs once per pair, not once per corner (kMcEmitLanes == 8)
+    uint ob = owners[block * 12u + uint(y)];
+    nb_pair[y] = ob == 0xffffffffu ? 0u : pair_of(ob, label);
+  }
   barrier();
   const ivec3 origin = block_origin(block);
   const uint base = layer_base[label], v0 = offsets[pair * 2u], t0 = offsets[pair * 2u + 1u];
@@ -118,9 +123,12 @@ void main() {
       uint z = uint(findLSB(surf));
       surf &= surf - 1u;
       uint m = cube_case(r00, r10, r01, r11, z);
-      uint k3 = table[m] * 3u;
+      uint lo = table[kMcTableEdges + 2u * m], hi = table[kMcTableEdges + 2u * m + 1u];
+      uint k3 = (hi >> 28u) * 3u;
       for (uint k = 0u; k < k3; ++k) {
-        uint edge = table[kMcTableEdges + m * 36u + k];
+        uint edge = lo & 15u;  // the edge list, 4 bits a corner
+        lo = (lo >> 4u) | (hi << 28u);
+        hi >>= 4u;
         ivec3 o = ivec3(x, y, int(z)) + edge_origin(edge);
         uint nb = uint(o.x >= 8) | (uint(o.y >= 8) << 1) | (uint(o.z >= 8) << 2);
         uint index;
@@ -128,7 +136,7 @@ void main() {
           uint d = uint(o.x - x) | (uint(o.y - y) << 1u), bit = (edge >> 2u) * 8u + uint(o.z);
           index = own_first[d] + uint(bitCount(own_mask[d] & ((1u << bit) - 1u)));
         } else {
-          index = vertex_index(pair_of(owners[block * 12u + nb], label), o & 7, edge >> 2);
+          index = vertex_index(nb_pair[nb], o & 7, edge >> 2);
         }
         triangles[(t - pc.triangle_offset) * 3u + (k % 3u)] = index - base;
         if (k % 3u == 2u) ++t;

@@ -183,7 +183,7 @@ SVX_CONST(uint, kMcBindingNeighbors, 0u);    // uint, 27 per block: leaf index o
 SVX_CONST(uint, kMcBindingOwners, 1u);       // uint, 12 per block: 8 block indices of b + (i&1, i>>1&1, i>>2&1), b.xyz, 0
 SVX_CONST(uint, kMcBindingLeaves0, 2u);      // labels: uint, 128 per leaf (4 labels a word); skin: 16 per leaf (bits)
 SVX_CONST(uint, kMcBindingLeaves1, 3u);      // labels: the leaves from kMcLeavesPerBinding on (skin: unused)
-SVX_CONST(uint, kMcBindingTable, 4u);        // uint: kMcTableCounts, then 36 edges a case
+SVX_CONST(uint, kMcBindingTable, 4u);        // uint: 256 triangle counts, then 2 a case: its edge list (below)
 SVX_CONST(uint, kMcBindingCounts, 5u);       // uint, 2 per pair: vertices, triangles
 SVX_CONST(uint, kMcBindingPairs, 6u);        // uint per pair: block | label << 24 (skin: label 0)
 SVX_CONST(uint, kMcBindingOffsets, 7u);      // uint, 2 per pair + 2: exclusive prefix sums (last pair: totals)
@@ -203,7 +203,8 @@ SVX_CONST(uint, kMcEmitLanes, 8u);           // mc_emit: a workgroup per pair, a
 SVX_CONST(uint, kMcPairsPerMaskBinding, 524288u);  // 128 MiB of row masks per binding (lavapipe's range)
 SVX_CONST(uint, kMcUniformBit, 0x80000000u);
 SVX_CONST(uint, kMcLeavesPerBinding, 262144u);  // 128 MiB of leaves per binding (lavapipe's range limit)
-SVX_CONST(uint, kMcTableEdges, 256u);           // start of the edge lists in the table buffer
+SVX_CONST(uint, kMcTableEdges, 256u);           // start of the edge lists: per case, corner k's edge in bits 4k of
+                                                // words (2m, 2m + 1), triangle count in the top 4 bits
 SVX_CONST(uint, kMcSpecSkin, 1u);               // specialization constant id: 1 skin, 0 labels
 SVX_CONST(uint, kMcSpecMaskSplit, 2u);          // specialization constant id: pair where masks1 starts
 SVX_CONST(float, kMcMinCrossing, 0.1f);  // vertices stay this far (in edge lengths) from cube corners

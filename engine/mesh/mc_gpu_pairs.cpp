@@ -51,12 +51,15 @@ McPairs label_pairs(const uint32_t* label_sets, uint32_t blocks, const McMode& m
 
 std::vector<uint32_t> mc_table_words() {
   const CaseTable& t = case_table();
-  std::vector<uint32_t> words(gpu::shader::kMcTableEdges + 256 * 36, 0u);
+  std::vector<uint32_t> words(gpu::shader::kMcTableEdges + 256 * 2, 0u);
   for (int m = 0; m < 256; ++m) {
-    words[size_t(m)] = t.triangle_count[size_t(m)];
-    for (int k = 0; k < 36; ++k) {
-      words[gpu::shader::kMcTableEdges + size_t(m) * 36 + size_t(k)] = t.edges[size_t(m)][size_t(k)];
-    }
+    const int n = t.triangle_count[size_t(m)];
+    SVX_CHECK(n <= 5, "marching-cubes case ", m, " has ", n, " triangles; the GPU table packs 5 at most");
+    words[size_t(m)] = uint32_t(n);
+    uint64_t packed = uint64_t(n) << 60;
+    for (int k = 0; k < n * 3; ++k) packed |= uint64_t(t.edges[size_t(m)][size_t(k)] & 15u) << (4 * k);
+    words[gpu::shader::kMcTableEdges + size_t(m) * 2] = uint32_t(packed);
+    words[gpu::shader::kMcTableEdges + size_t(m) * 2 + 1] = uint32_t(packed >> 32);
   }
   return words;
 }
