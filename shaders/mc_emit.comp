@@ -119,28 +119,32 @@ void main() {
       uint r = uint((x + di) * 8 + y + dj);
       own_first[d] = x + di < 8 && y + dj < 8 ? v0 + half_word(prefix[pair * 32u + (r >> 1u)], r) : 0u;
     }
-    while (surf != 0u) {
-      uint z = uint(findLSB(surf));
-      surf &= surf - 1u;
-      uint m = cube_case(r00, r10, r01, r11, z);
-      uint lo = table[kMcTableEdges + 2u * m], hi = table[kMcTableEdges + 2u * m + 1u];
-      uint k3 = (hi >> 28u) * 3u;
-      for (uint k = 0u; k < k3; ++k) {
-        uint edge = lo & 15u;  // the edge list, 4 bits a corner
-        lo = (lo >> 4u) | (hi << 28u);
-        hi >>= 4u;
-        ivec3 o = ivec3(x, y, int(z)) + edge_origin(edge);
-        uint nb = uint(o.x >= 8) | (uint(o.y >= 8) << 1) | (uint(o.z >= 8) << 2);
-        uint index;
-        if (nb == 0u) {
-          uint d = uint(o.x - x) | (uint(o.y - y) << 1u), bit = (edge >> 2u) * 8u + uint(o.z);
-          index = own_first[d] + uint(bitCount(own_mask[d] & ((1u << bit) - 1u)));
-        } else {
-          index = vertex_index(nb_pair[nb], o & 7, edge >> 2);
-        }
-        triangles[(t - pc.triangle_offset) * 3u + (k % 3u)] = index - base;
-        if (k % 3u == 2u) ++t;
+    // One loop over the row's triangle corners (not cubes, then corners): the lanes' trip counts are
+    // their rows' corner counts, so a lane with a five-triangle case does not hold up the others per cube.
+    uint w = (t - pc.triangle_offset) * 3u, lo = 0u, hi = 0u, left = 0u, z = 0u;
+    while (left != 0u || surf != 0u) {
+      if (left == 0u) {
+        z = uint(findLSB(surf));
+        surf &= surf - 1u;
+        uint m = cube_case(r00, r10, r01, r11, z);
+        lo = table[kMcTableEdges + 2u * m];
+        hi = table[kMcTableEdges + 2u * m + 1u];
+        left = (hi >> 28u) * 3u;
       }
+      uint edge = lo & 15u;  // the edge list, 4 bits a corner
+      lo = (lo >> 4u) | (hi << 28u);
+      hi >>= 4u;
+      --left;
+      ivec3 o = ivec3(x, y, int(z)) + edge_origin(edge);
+      uint nb = uint(o.x >= 8) | (uint(o.y >= 8) << 1) | (uint(o.z >= 8) << 2);
+      uint index;
+      if (nb == 0u) {
+        uint d = uint(o.x - x) | (uint(o.y - y) << 1u), bit = (edge >> 2u) * 8u + uint(o.z);
+        index = own_first[d] + uint(bitCount(own_mask[d] & ((1u << bit) - 1u)));
+      } else {
+        index = vertex_index(nb_pair[nb], o & 7, edge >> 2);
+      }
+      triangles[w++] = index - base;
     }
   }
 }
