@@ -3,7 +3,8 @@
 // box-filtered membership, membership-gradient normals) and its triangles, whose corners' indices are
 // ranks in the owning pair's row masks (mesh_mc_rows.glsl), counted from the first vertex of the layer.
 //
-// A workgroup per pair, an invocation per y: the workgroup loads the pair's 11 x 11 rows into shared
+// kMcEmitPairsPerGroup pairs a workgroup (fewer, larger workgroups: lavapipe pays per workgroup), an
+// invocation per y: the workgroup loads the pair's 11 x 11 rows into shared
 // memory once; invocation y walks the rows (x, y), x = 0..7, keeping the 4 x 4 rows around its row
 // (x - 1 .. x + 2, y - 1 .. y + 2) in registers, and writes at the row's offsets from the count pass, so
 // neighbouring invocations write neighbouring memory. Triangle corners on the pair's own rows are ranked
@@ -43,8 +44,10 @@ uint vertex_index(uint pair, ivec3 o, uint axis) {
   return offsets[pair * 2u] + before + uint(bitCount(row_mask(pair, r) & ((1u << bit) - 1u)));
 }
 
-shared uint block_rows[121];  // load_row(block, X, Y) at (X + 1) * 11 + Y + 1
-shared uint nb_pair[8];       // pair_of(owners[block * 12 + nb], label) of the blocks b + (nb & 1, nb >> 1 & 1, nb >> 2)
+// Per pair of the workgroup (slot): load_row(block, X, Y) at slot * 121 + (X + 1) * 11 + Y + 1, and
+// pair_of(owners[block * 12 + nb], label) of the blocks b + (nb & 1, nb >> 1 & 1, nb >> 2) at slot * 8 + nb.
+shared uint block_rows[kMcEmitPairsPerGroup * 121];
+shared uint nb_pair[kMcEmitPairsPerGroup * 8];
 // R[i][j]: row (x - 1 + i, y - 1 + j) as load_row() gives it (bit Z + 1 = voxel Z).
 uint R[4][4];
 int voxel(uint r, int z) { return int((r >> uint(z + 1)) & 1u); }
@@ -65,26 +68,31 @@ ivec3 gradient(int i, int j, int z) {
 
 void main() {
   uint e = pc.dispatch.base + gl_GlobalInvocationID.x;
-  if (e >= pc.dispatch.count) return;
-  const uint pair = pc.first + e / kMcEmitLanes, block = pair_block(pair), label = pair_label(pair);
+  // The last workgroup may be partly past the chunk's pairs: its idle lanes still meet the barrier.
+  const bool in_chunk = e < pc.dispatch.count;
+  const uint pair = pc.first + min(e, pc.dispatch.count - 1u) / kMcEmitLanes, block = pair_block(pair),
+             label = pair_label(pair);
   const int y = int(e % kMcEmitLanes);
-  // Whole workgroups are in or out (count is a multiple of kMcEmitLanes): the barrier is uniform.
-  for (int k = y; k < 121; k += int(kMcEmitLanes)) block_rows[k] = load_row(block, k / 11 - 1, k % 11 - 1, label);
-  if (y >= 1) {  // the neighbours' pairs once per pair, not once per corner (kMcEmitLanes == 8)
-    uint ob = owners[block * 12u + uint(y)];
-    nb_pair[y] = ob == 0xffffffffu ? 0u : pair_of(ob, label);
+  const uint rb = (gl_LocalInvocationID.x / kMcEmitLanes) * 121u, nbb = (gl_LocalInvocationID.x / kMcEmitLanes) * 8u;
+  if (in_chunk) {
+    for (int k = y; k < 121; k += int(kMcEmitLanes)) block_rows[rb + k] = load_row(block, k / 11 - 1, k % 11 - 1, label);
+    if (y >= 1) {  // the neighbours' pairs once per pair, not once per corner (kMcEmitLanes == 8)
+      uint ob = owners[block * 12u + uint(y)];
+      nb_pair[nbb + y] = ob == 0xffffffffu ? 0u : pair_of(ob, label);
+    }
   }
   barrier();
+  if (!in_chunk) return;
   const ivec3 origin = block_origin(block);
   const uint base = layer_base[label], v0 = offsets[pair * 2u], t0 = offsets[pair * 2u + 1u];
   for (int j = 0; j < 4; ++j)
-    for (int i = 1; i < 4; ++i) R[i][j] = block_rows[(i - 1) * 11 + y + j];
+    for (int i = 1; i < 4; ++i) R[i][j] = block_rows[rb + (i - 1) * 11 + y + j];
   for (int x = 0; x < 8; ++x) {
     for (int j = 0; j < 4; ++j) {  // slide the window to x - 1 .. x + 2
       R[0][j] = R[1][j];
       R[1][j] = R[2][j];
       R[2][j] = R[3][j];
-      R[3][j] = block_rows[(x + 3) * 11 + y + j];
+      R[3][j] = block_rows[rb + (x + 3) * 11 + y + j];
     }
     const uint row = uint(x * 8 + y);
     const uint r00 = R[1][1] >> 1u, r10 = R[2][1] >> 1u, r01 = R[1][2] >> 1u, r11 = R[2][2] >> 1u;
@@ -142,7 +150,7 @@ void main() {
         uint d = uint(o.x - x) | (uint(o.y - y) << 1u), bit = (edge >> 2u) * 8u + uint(o.z);
         index = own_first[d] + uint(bitCount(own_mask[d] & ((1u << bit) - 1u)));
       } else {
-        index = vertex_index(nb_pair[nb], o & 7, edge >> 2);
+        index = vertex_index(nb_pair[nbb + nb], o & 7, edge >> 2);
       }
       triangles[w++] = index - base;
     }

@@ -199,7 +199,8 @@ SVX_CONST(uint, kMcBindingTriangles, 16u);   // uint, 3 per triangle: index in i
 SVX_CONST(uint, kMcBindingLabelSets, 17u);   // labels: uint, 8 per block: bit L = label L in the cube corners
 SVX_CONST(uint, kMcBindingTrianglePrefix, 18u);  // uint, 32 per pair: rows' exclusive triangle counts, 16 bits each
 SVX_CONST(uint, kMcBindingCount, 19u);       // every mc pipeline's set has bindings 0 .. kMcBindingCount - 1
-SVX_CONST(uint, kMcEmitLanes, 8u);           // mc_emit: a workgroup per pair, an invocation per y (rows x = 0..7)
+SVX_CONST(uint, kMcEmitLanes, 8u);           // mc_emit: an invocation per y of a pair (rows x = 0..7)
+SVX_CONST(uint, kMcEmitPairsPerGroup, 4u);   // mc_emit: pairs a workgroup
 SVX_CONST(uint, kMcPairsPerMaskBinding, 524288u);  // 128 MiB of row masks per binding (lavapipe's range)
 SVX_CONST(uint, kMcUniformBit, 0x80000000u);
 SVX_CONST(uint, kMcLeavesPerBinding, 262144u);  // 128 MiB of leaves per binding (lavapipe's range limit)

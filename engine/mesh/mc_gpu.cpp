@@ -70,7 +70,7 @@ Result<Pipelines> make_pipelines(gpu::Context& ctx, bool skin, uint32_t mask_spl
   if (!scan) return scan.error();
   auto emit = gpu::ComputePipeline::create(ctx, {.spirv = kMcEmitCompSpv, .storage_buffer_count = kBindings,
                                                  .push_constant_size = sizeof(sh::McPush),
-                                                 .specialization = {sh::kMcEmitLanes, skin ? 1u : 0u, mask_split},
+                                                 .specialization = {sh::kMcEmitLanes * sh::kMcEmitPairsPerGroup, skin ? 1u : 0u, mask_split},
                                                  .debug_name = "mc_emit"});
   if (!emit) return emit.error();
   p.count = std::move(*count);
@@ -290,7 +290,8 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
       sh::McPush p = push;
       p.vertex_offset = uint32_t(c.v0);
       p.triangle_offset = uint32_t(c.t0);
-      if (Status r = record_pass(ctx, cmd, pipes->emit, sets[ci], p, c.first, c.count * sh::kMcEmitLanes, sh::kMcEmitLanes); !r) {
+      if (Status r = record_pass(ctx, cmd, pipes->emit, sets[ci], p, c.first, c.count * sh::kMcEmitLanes,
+                                 sh::kMcEmitLanes * sh::kMcEmitPairsPerGroup); !r) {
         return r;
       }
     }
