@@ -6,6 +6,7 @@ Prints a markdown table (seconds, triangles, peak RSS, ratio to the peer) and th
     python3 bench/mesh/bench_mesh.py [--body ../shared/austinman/1mm] [--build build-mesh] [--python PY]
     python3 bench/mesh/bench_mesh.py --skin-rounds 5 ...   # the skin only: sonovox, OpenVDB and
                                                            # vtkFlyingEdges3D alternating, medians
+    python3 bench/mesh/bench_mesh.py --all-rounds 3 ...    # all tissues: sonovox and vtkSurfaceNets3D alternating
 
 PY is a Python with the `vtk` wheel (pip install vtk numpy); without it the VTK rows are skipped.
 """
@@ -23,6 +24,8 @@ ap.add_argument("--build", default=str(root / "build"))
 ap.add_argument("--python", default=sys.executable)
 ap.add_argument("--skin-rounds", type=int, default=0,
                 help="only the skin: this many alternating rounds of sonovox mc, OpenVDB and vtkFlyingEdges3D")
+ap.add_argument("--all-rounds", type=int, default=0,
+                help="only all tissue surfaces: this many alternating rounds of sonovox mc and vtkSurfaceNets3D")
 a = ap.parse_args()
 exe = Path(a.build) / "bench" / "mesh" / "bench_mesh"
 
@@ -61,8 +64,35 @@ def skin_rounds(n):
           f"{rounds[0]['openvdb-skin']['peak_rss_bytes'] / 2**20:,.0f} / {rounds[0]['flying-edges']['peak_rss_bytes'] / 2**20:,.0f}")
 
 
+def all_rounds(n):
+    """Alternating rounds of sonovox's all-tissue marching cubes and vtkSurfaceNets3D; medians, ratio."""
+    import statistics
+    with tempfile.TemporaryDirectory() as tmp:
+        raw = run([str(exe), a.body, "export-raw", f"{tmp}/labels.raw"])
+        dims = [str(d) for d in raw["dims"]]
+        sn = [a.python, str(Path(__file__).with_name("vtk_peers.py")), "surface-nets", f"{tmp}/labels.raw", *dims]
+        rounds = []
+        for i in range(n):
+            r = {"mc-all": run([str(exe), a.body, "mc-all"]), "surface-nets": run(sn)}
+            rounds.append(r)
+            print(json.dumps(r), file=sys.stderr)
+    print("| round | sonovox mc all tissues s [GPU ms] | vtkSurfaceNets3D s |\n|---|---|---|")
+    for i, r in enumerate(rounds):
+        print(f"| {i + 1} | {r['mc-all']['seconds']:.3f} [{r['mc-all']['gpu_ms']:.0f}] | {r['surface-nets']['seconds']:.3f} |")
+    med = {k: statistics.median(r[k]["seconds"] for r in rounds) for k in rounds[0]}
+    ratios = sorted(r["mc-all"]["seconds"] / r["surface-nets"]["seconds"] for r in rounds)
+    print(f"| median | {med['mc-all']:.3f} | {med['surface-nets']:.3f} |")
+    print(f"\nsonovox / vtkSurfaceNets3D: {med['mc-all'] / med['surface-nets']:.2f}x (medians; per-round ratios "
+          f"{ratios[0]:.2f}-{ratios[-1]:.2f}x); triangles {rounds[0]['mc-all']['triangles']:,} vs "
+          f"{rounds[0]['surface-nets']['triangles']:,}; peak RSS MiB {rounds[0]['mc-all']['peak_rss_bytes'] / 2**20:,.0f} / "
+          f"{rounds[0]['surface-nets']['peak_rss_bytes'] / 2**20:,.0f}")
+
+
 if a.skin_rounds:
     skin_rounds(a.skin_rounds)
+    sys.exit(0)
+if a.all_rounds:
+    all_rounds(a.all_rounds)
     sys.exit(0)
 
 res = {}
