@@ -60,6 +60,10 @@ int box(int i0, int j0, int z) {
   return n;
 }
 
+// Row (x - 1 + i + (a == 0), y - 1 + j + (a == 1)) of the window: row (i, j) around the far end of an
+// edge along axis a (i, j in 0..2).
+uint far_row(uint a, int i, int j) { return a == 0u ? R[i + 1][j] : (a == 1u ? R[i][j + 1] : R[i][j]); }
+
 // Central difference of the membership at voxel z of row (x - 1 + i, y - 1 + j).
 ivec3 gradient(int i, int j, int z) {
   return ivec3(voxel(R[i + 1][j], z) - voxel(R[i - 1][j], z), voxel(R[i][j + 1], z) - voxel(R[i][j - 1], z),
@@ -104,8 +108,14 @@ void main() {
       uint a = bit >> 3u;
       int z = int(bit & 7u);
       ivec3 unit = ivec3(a == 0u, a == 1u, a == 2u);
-      int n1 = a == 0u ? box(1, 0, z) : (a == 1u ? box(0, 1, z) : box(0, 0, z + 1));
-      ivec3 g1 = a == 0u ? gradient(2, 1, z) : (a == 1u ? gradient(1, 2, z) : gradient(1, 1, z + 1));
+      // The edge's far end: its box and gradient from the rows selected by the axis (SIMD lanes run
+      // every branch of a per-lane choice, so one selection instead of three boxes and gradients).
+      int n1 = 0, z1 = z + int(a == 2u);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) n1 += bitCount((far_row(a, i, j) >> uint(z1)) & 7u);
+      ivec3 g1 = ivec3(voxel(far_row(a, 2, 1), z1) - voxel(far_row(a, 0, 1), z1),
+                       voxel(far_row(a, 1, 2), z1) - voxel(far_row(a, 1, 0), z1),
+                       voxel(far_row(a, 1, 1), z1 + 1) - voxel(far_row(a, 1, 1), z1 - 1));
       vec3 n = -vec3(gradient(1, 1, z) + g1);
       float len = length(n);
       n = len > 1e-6 ? n / len : vec3(unit) * (voxel(R[1][1], z) != 0 ? 1.0 : -1.0);
