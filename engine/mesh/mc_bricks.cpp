@@ -1,6 +1,8 @@
 // The sparse label tree as cube blocks for marching cubes (engine/mesh/mesh_internal.h, BrickSet):
 // only blocks next to a leaf or across a tile's boundary are listed, so the cost follows the surface.
 #include <algorithm>
+#include <bit>
+#include <cstring>
 #include <unordered_map>
 
 #include <tbb/parallel_for.h>
@@ -42,6 +44,8 @@ void add_shell(const openvdb::Coord& lo, const openvdb::Coord& hi, bool leaf, st
 }
 
 }  // namespace
+
+static_assert(std::endian::native == std::endian::little, "leaf words pack labels little-endian");
 
 BrickSet build_bricks(const LabelVolume& volume, bool skin, BrickLeaves leaf_storage) {
   const LabelTree& tree = volume.impl().grid->tree();
@@ -87,6 +91,8 @@ BrickSet build_bricks(const LabelVolume& volume, bool skin, BrickLeaves leaf_sto
         for (uint32_t b = 0; b < 32; ++b) nonzero |= uint32_t(values[w * 32 + b] != 0) << b;
         out.leaf_bits[i * 16 + w] = nonzero & uint32_t(mask.template getWord<uint64_t>(w / 2) >> (32 * (w % 2)));
       }
+    } else if (mask.isOn()) {  // all active: the bytes as they are (4 labels a word, little-endian)
+      std::memcpy(&out.leaf_labels[i * 128], values, 512);
     } else {
       for (uint32_t off = 0; off < 512; ++off) {
         const uint32_t v = mask.isOn(off) ? values[off] : 0u;
