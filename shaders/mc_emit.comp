@@ -130,7 +130,7 @@ void main() {
     if (surf == 0u) continue;
     uint t = t0 + half_word(triangle_prefix[pair * 32u + (row >> 1u)], row);
     // Masks and first vertices of the own rows (x + di, y + dj) a corner can be on (bit di + 2 dj).
-    uint own_mask[4], own_first[4];
+    uvec4 own_mask, own_first;  // vectors, not arrays: a per-lane component choice is a select, not a stack gather
     for (int d = 0; d < 4; ++d) {
       int di = d & 1, dj = d >> 1;
       own_mask[d] = slot_mask(R[1 + di][1 + dj] >> 1u, R[2 + di][1 + dj] >> 1u, R[1 + di][2 + dj] >> 1u);
