@@ -22,8 +22,6 @@ layout(std430, set = 0, binding = kMcBindingPairs) readonly buffer Pairs { uint 
 
 layout(push_constant, std430) uniform Push { McPush pc; };
 
-// The count pass's rows: rows[(X + 1) * 11 + Y + 1] = load_row(block, X, Y, label).
-uint rows[121];
 
 // Labels: word k (z = 4k .. 4k + 3) of column (x, y) of leaf e; OpenVDB's leaf order, offset = x << 6 | y << 3 | z.
 uint leaf_word(uint e, uint x, uint y, uint k) {
@@ -50,17 +48,34 @@ uint column(uint e, uint x, uint y, uint label, uint k0, uint words) {
   return bits;
 }
 
-// Row (X, Y) of a block, X and Y in [-1, 9]: bit Z + 1 = membership of local voxel (X, Y, Z), Z in [-1, 9].
-uint load_row(uint block, int X, int Y, uint label) {
-  uint b = block * 27u + uint((X < 0 ? 0 : (X >= 8 ? 2 : 1)) + 3 * (Y < 0 ? 0 : (Y >= 8 ? 2 : 1)));
+// Row (X, Y) of a block, X and Y in [-1, 9]: bit Z + 1 = membership of local voxel (X, Y, Z), Z in [-1, 9],
+// from the neighbour entries below, beside and above it (neighbors[block * 27 + nb_slot(X, Y) + 9 dz]).
+uint nb_slot(int X, int Y) { return uint((X < 0 ? 0 : (X >= 8 ? 2 : 1)) + 3 * (Y < 0 ? 0 : (Y >= 8 ? 2 : 1))); }
+uint load_row_from(uint below, uint mid, uint above, int X, int Y, uint label) {
   uint x = uint(X & 7), y = uint(Y & 7);
-  return ((column(neighbors[b], x, y, label, 1u, 1u) >> 7u) & 1u) | (column(neighbors[b + 9u], x, y, label, 0u, 2u) << 1u) |
-         ((column(neighbors[b + 18u], x, y, label, 0u, 1u) & 3u) << 9u);
+  return ((column(below, x, y, label, 1u, 1u) >> 7u) & 1u) | (column(mid, x, y, label, 0u, 2u) << 1u) |
+         ((column(above, x, y, label, 0u, 1u) & 3u) << 9u);
 }
 
+uint load_row(uint block, int X, int Y, uint label) {
+  uint b = block * 27u + nb_slot(X, Y);
+  return load_row_from(neighbors[b], neighbors[b + 9u], neighbors[b + 18u], X, Y, label);
+}
+
+// The count pass's rows: rows[(X + 1) * 11 + Y + 1] = row (X, Y), loaded region by region (the nine
+// X, Y ranges that share neighbour entries), so each entry is read once, not once a row.
+uint rows[121];
 void load_rows(uint block, uint label) {
-  for (int X = -1; X <= 9; ++X)
-    for (int Y = -1; Y <= 9; ++Y) rows[(X + 1) * 11 + Y + 1] = load_row(block, X, Y, label);
+  for (int bx = 0; bx < 3; ++bx) {
+    for (int by = 0; by < 3; ++by) {
+      uint b = block * 27u + uint(bx + 3 * by);
+      uint below = neighbors[b], mid = neighbors[b + 9u], above = neighbors[b + 18u];
+      int x0 = bx == 0 ? -1 : (bx == 1 ? 0 : 8), x1 = bx == 0 ? -1 : (bx == 1 ? 7 : 9);
+      int y0 = by == 0 ? -1 : (by == 1 ? 0 : 8), y1 = by == 0 ? -1 : (by == 1 ? 7 : 9);
+      for (int X = x0; X <= x1; ++X)
+        for (int Y = y0; Y <= y1; ++Y) rows[(X + 1) * 11 + Y + 1] = load_row_from(below, mid, above, X, Y, label);
+    }
+  }
 }
 
 // Row (x, y) with bit z = local z, z in [0, 9].
