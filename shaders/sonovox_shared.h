@@ -217,6 +217,8 @@ struct McPush {
   uint vertex_offset;     // global index of element 0 of the vertex bindings
   uint triangle_offset;   // global index of triangle 0 of the triangle binding
   vec4 origin_voxel;      // world origin (mm) of voxel (0,0,0)'s centre, voxel size (mm)
+  uvec4 outputs;          // mc_emit_bda: device addresses of the bound vertex ranges: positions xy, normals zw
+  uvec4 triangles;        // mc_emit_bda: xy, the bound triangle range's device address (zw 0)
 };
 // --- end mesh ----------------------------------------------------------------------------------
 

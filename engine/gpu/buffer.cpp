@@ -98,6 +98,10 @@ Result<Buffer> Buffer::import_host(const Context& ctx, void* host, VkDeviceSize 
     return fail(ErrorCode::Unsupported, "Buffer::import_host (", what, "): VK_EXT_external_memory_host is not enabled on '",
                 ctx.info().name, "'");
   }
+  if (desc.device_address && !ctx.features().buffer_device_address) {
+    return fail(ErrorCode::Unsupported, "Buffer::import_host (", what, "): a device address was requested but "
+                "bufferDeviceAddress is not enabled on '", ctx.info().name, "'");
+  }
   const uint64_t align = ctx.limits().min_imported_host_pointer_alignment;
   if (host == nullptr || size == 0 || align == 0 || reinterpret_cast<uintptr_t>(host) % align != 0 || size % align != 0) {
     return fail(ErrorCode::InvalidArgument, "Buffer::import_host (", what, " at ", host,
@@ -118,7 +122,8 @@ Result<Buffer> Buffer::import_host(const Context& ctx, void* host, VkDeviceSize 
   VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   info.pNext = &external;
   info.size = size;
-  info.usage = desc.usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  info.usage = desc.usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+               (desc.device_address ? VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT : 0);
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   Buffer buf;
   buf.s_.device = device;
@@ -140,12 +145,20 @@ Result<Buffer> Buffer::import_host(const Context& ctx, void* host, VkDeviceSize 
   import.handleType = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
   import.pHostPointer = host;
   VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  VkMemoryAllocateFlagsInfo flags{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_FLAGS_INFO};
+  flags.flags = VK_MEMORY_ALLOCATE_DEVICE_ADDRESS_BIT;
+  import.pNext = desc.device_address ? &flags : nullptr;
   alloc.pNext = &import;
   alloc.allocationSize = size;
   alloc.memoryTypeIndex = type;
   SVX_VK_TRY(allocate_memory(device, &alloc, &buf.s_.memory, desc.debug_name), "vkAllocateMemory (import " + what + ")");
   SVX_VK_TRY(vkBindBufferMemory(device, buf.s_.buffer, buf.s_.memory, 0), "vkBindBufferMemory");
   buf.s_.mapped = host;
+  if (desc.device_address) {
+    VkBufferDeviceAddressInfo addr{VK_STRUCTURE_TYPE_BUFFER_DEVICE_ADDRESS_INFO};
+    addr.buffer = buf.s_.buffer;
+    buf.s_.address = vkGetBufferDeviceAddress(device, &addr);
+  }
   ctx.set_debug_name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(buf.s_.buffer), desc.debug_name);
   ctx.set_debug_name(VK_OBJECT_TYPE_DEVICE_MEMORY, reinterpret_cast<uint64_t>(buf.s_.memory), desc.debug_name);
   return buf;

@@ -5,7 +5,8 @@ find_package(TinyGLTF REQUIRED)
 
 sonovox_add_shaders(TARGET sonovox_mesh_shaders
   SOURCES ${SONOVOX_MESH_ROOT}/shaders/mc_labels.comp ${SONOVOX_MESH_ROOT}/shaders/mc_count.comp
-          ${SONOVOX_MESH_ROOT}/shaders/mc_scan.comp ${SONOVOX_MESH_ROOT}/shaders/mc_emit.comp)
+          ${SONOVOX_MESH_ROOT}/shaders/mc_scan.comp ${SONOVOX_MESH_ROOT}/shaders/mc_emit.comp
+          ${SONOVOX_MESH_ROOT}/shaders/mc_emit_bda.comp)
 
 add_library(sonovox_mesh STATIC
   surface_mesh.cpp

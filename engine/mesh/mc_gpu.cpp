@@ -10,6 +10,7 @@
 
 #include "mesh/mc_gpu_internal.h"
 #include "sonovox/shaders/mc_count_comp.h"
+#include "sonovox/shaders/mc_emit_bda_comp.h"
 #include "sonovox/shaders/mc_emit_comp.h"
 #include "sonovox/shaders/mc_labels_comp.h"
 #include "sonovox/shaders/mc_scan_comp.h"
@@ -29,6 +30,11 @@ bool& sonovox::mesh_internal::gpu_copy_outputs_for_tests() {
   return copy;
 }
 
+bool& sonovox::mesh_internal::gpu_emit_bindings_for_tests() {
+  static bool bindings = false;
+  return bindings;
+}
+
 namespace sonovox {
 
 namespace {
@@ -37,9 +43,10 @@ using namespace mesh_internal;
 namespace sh = gpu::shader;
 constexpr uint32_t kBindings = sh::kMcBindingCount;
 
-Result<gpu::Buffer> host_buffer(gpu::Context& ctx, size_t bytes, const char* name, const void* data = nullptr) {
+Result<gpu::Buffer> host_buffer(gpu::Context& ctx, size_t bytes, const char* name, const void* data = nullptr,
+                                bool device_address = false) {
   auto buf = gpu::Buffer::create(ctx, {.size = std::max<size_t>(bytes, 16), .memory = gpu::MemoryKind::HostVisible,
-                                       .debug_name = name});
+                                       .device_address = device_address, .debug_name = name});
   if (!buf) return buf.error();
   if (data && bytes) std::memcpy(buf->mapped(), data, bytes);
   return buf;
@@ -50,7 +57,8 @@ struct Pipelines {
   gpu::ComputePipeline labels, count, scan, emit;  // labels: labels mode only
 };
 
-Result<Pipelines> make_pipelines(gpu::Context& ctx, bool skin, uint32_t mask_split) {
+// `bda`: the emit pass writes through buffer device addresses (mc_emit_bda.comp).
+Result<Pipelines> make_pipelines(gpu::Context& ctx, bool skin, uint32_t mask_split, bool bda) {
   auto make = [&](std::span<const uint32_t> spirv, const char* name) {
     return gpu::ComputePipeline::create(ctx, {.spirv = spirv, .storage_buffer_count = kBindings,
                                               .push_constant_size = sizeof(sh::McPush),
@@ -68,7 +76,8 @@ Result<Pipelines> make_pipelines(gpu::Context& ctx, bool skin, uint32_t mask_spl
   auto scan = gpu::ComputePipeline::create(ctx, {.spirv = kMcScanCompSpv, .storage_buffer_count = kBindings,
                                                  .push_constant_size = sizeof(sh::McPush), .debug_name = "mc_scan"});
   if (!scan) return scan.error();
-  auto emit = gpu::ComputePipeline::create(ctx, {.spirv = kMcEmitCompSpv, .storage_buffer_count = kBindings,
+  auto emit = gpu::ComputePipeline::create(ctx, {.spirv = bda ? std::span<const uint32_t>(kMcEmitBdaCompSpv)
+                                                                : std::span<const uint32_t>(kMcEmitCompSpv), .storage_buffer_count = kBindings,
                                                  .push_constant_size = sizeof(sh::McPush),
                                                  .specialization = {sh::kMcEmitLanes * sh::kMcEmitPairsPerGroup, skin ? 1u : 0u, mask_split},
                                                  .debug_name = "mc_emit"});
@@ -94,8 +103,9 @@ struct Buffers {
     }
     return out;
   }
-  Status set(gpu::Context& ctx, uint32_t binding, size_t bytes, const char* name, const void* data = nullptr) {
-    auto buf = host_buffer(ctx, bytes, name, data);
+  Status set(gpu::Context& ctx, uint32_t binding, size_t bytes, const char* name, const void* data = nullptr,
+             bool device_address = false) {
+    auto buf = host_buffer(ctx, bytes, name, data, device_address);
     if (!buf) return buf.error();
     b[binding] = std::move(*buf);
     return ok_status();
@@ -151,7 +161,8 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
     return fail(ErrorCode::Unsupported, "marching cubes: ", leaves, " leaves exceed the device's leaf bindings");
   }
   const uint32_t mask_split = gpu_mask_split_for_tests() ? gpu_mask_split_for_tests() : sh::kMcPairsPerMaskBinding;
-  auto pipes = make_pipelines(ctx, mode.skin, mask_split);
+  const bool bda = ctx.features().buffer_device_address && !gpu_emit_bindings_for_tests();
+  auto pipes = make_pipelines(ctx, mode.skin, mask_split, bda);
   if (!pipes) return pipes.error();
 
   // Inputs, and 16-byte placeholders for what a pass does not read yet.
@@ -250,12 +261,12 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
   // In place where the device imports host memory (any failure there: the shared buffers).
   McOutputs out;
   if (!gpu_copy_outputs_for_tests()) {
-    if (auto in_place = mc_outputs_in_place(ctx, pairs, offsets, volume, mode.skin)) out = std::move(*in_place);
+    if (auto in_place = mc_outputs_in_place(ctx, pairs, offsets, volume, mode.skin, bda)) out = std::move(*in_place);
   }
   if (!out.in_place) {
-    for (Status s : {buf.set(ctx, sh::kMcBindingPositions, nv * 12 + kMcSlack, "mc positions"),
-                     buf.set(ctx, sh::kMcBindingNormals, nv * 12 + kMcSlack, "mc normals"),
-                     buf.set(ctx, sh::kMcBindingTriangles, nt * 12 + kMcSlack, "mc triangles")}) {
+    for (Status s : {buf.set(ctx, sh::kMcBindingPositions, nv * 12 + kMcSlack, "mc positions", nullptr, bda),
+                     buf.set(ctx, sh::kMcBindingNormals, nv * 12 + kMcSlack, "mc normals", nullptr, bda),
+                     buf.set(ctx, sh::kMcBindingTriangles, nt * 12 + kMcSlack, "mc triangles", nullptr, bda)}) {
       if (!s) return s.error();
     }
   }
@@ -290,6 +301,16 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
       sh::McPush p = push;
       p.vertex_offset = uint32_t(c.v0);
       p.triangle_offset = uint32_t(c.t0);
+      if (bda) {  // what the bindings bind, as addresses
+        uint64_t at[3];
+        for (int k = 0; k < 3; ++k) {
+          const McOutputs::Binding o = out.binding(c, k, buf.b[k == 0 ? sh::kMcBindingPositions
+                                                                  : k == 1 ? sh::kMcBindingNormals : sh::kMcBindingTriangles]);
+          at[k] = o.buffer->device_address() + o.offset;
+        }
+        p.outputs = glm::uvec4(uint32_t(at[0]), uint32_t(at[0] >> 32), uint32_t(at[1]), uint32_t(at[1] >> 32));
+        p.triangles = glm::uvec4(uint32_t(at[2]), uint32_t(at[2] >> 32), 0u, 0u);
+      }
       if (Status r = record_pass(ctx, cmd, pipes->emit, sets[ci], p, c.first, c.count * sh::kMcEmitLanes,
                                  sh::kMcEmitLanes * sh::kMcEmitPairsPerGroup); !r) {
         return r;

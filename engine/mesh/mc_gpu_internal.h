@@ -67,9 +67,10 @@ struct McOutputs {
   };
   Binding binding(const McChunk& c, int k, const gpu::Buffer& shared) const;  // shared: output k's shared buffer
 };
-// The in-place outputs, or a reason why they cannot be had (the caller then uses shared buffers).
+// The in-place outputs, or a reason why they cannot be had (the caller then uses shared buffers);
+// `device_address`: the buffers get device addresses (the emit pass writes through them).
 Result<McOutputs> mc_outputs_in_place(gpu::Context& ctx, const McPairs& pairs, const std::vector<uint32_t>& offsets,
-                                      const LabelVolume& volume, bool skin);
+                                      const LabelVolume& volume, bool skin, bool device_address);
 // After the emit: checks that every triangle names a vertex of its layer and names the layers.
 Result<MeshSet> mc_finish_in_place(McOutputs&& out, const LabelVolume& volume);
 

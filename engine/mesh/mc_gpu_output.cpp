@@ -67,11 +67,13 @@ void size_for_import(std::vector<T>& v, size_t n) {
 // The buffer over the aligned pages that hold v's storage (its capacity), and v's offset in it. Every
 // page of that range holds some of v's bytes, so all of it is mapped.
 template <class T>
-Result<std::pair<gpu::Buffer, VkDeviceSize>> import_vector(gpu::Context& ctx, std::vector<T>& v, const char* name) {
+Result<std::pair<gpu::Buffer, VkDeviceSize>> import_vector(gpu::Context& ctx, std::vector<T>& v, const char* name,
+                                                           bool device_address) {
   const uint64_t align = ctx.limits().min_imported_host_pointer_alignment;
   const uintptr_t data = reinterpret_cast<uintptr_t>(v.data());
   const uintptr_t lo = data / align * align, hi = (data + v.capacity() * sizeof(T) + align - 1) / align * align;
-  auto buf = gpu::Buffer::import_host(ctx, reinterpret_cast<void*>(lo), hi - lo, {.debug_name = name});
+  auto buf = gpu::Buffer::import_host(ctx, reinterpret_cast<void*>(lo), hi - lo,
+                                     {.device_address = device_address, .debug_name = name});
   if (!buf) return buf.error();
   return std::pair<gpu::Buffer, VkDeviceSize>{std::move(*buf), data - lo};
 }
@@ -79,7 +81,7 @@ Result<std::pair<gpu::Buffer, VkDeviceSize>> import_vector(gpu::Context& ctx, st
 }  // namespace
 
 Result<McOutputs> mc_outputs_in_place(gpu::Context& ctx, const McPairs& pairs, const std::vector<uint32_t>& offsets,
-                                      const LabelVolume& volume, bool skin) {
+                                      const LabelVolume& volume, bool skin, bool device_address) {
   if (!ctx.features().external_memory_host || ctx.limits().min_imported_host_pointer_alignment == 0) {
     return fail(ErrorCode::Unsupported, "marching cubes: in-place outputs need VK_EXT_external_memory_host");
   }
@@ -98,11 +100,11 @@ Result<McOutputs> mc_outputs_in_place(gpu::Context& ctx, const McPairs& pairs, c
   for (size_t i = 0; i < out.ranges.size(); ++i) {
     SurfaceMesh& m = out.set.layers[i];
     m.label = skin ? kSkinLayer : out.ranges[i].label;
-    auto p = import_vector(ctx, m.positions_mm, "mc layer positions");
+    auto p = import_vector(ctx, m.positions_mm, "mc layer positions", device_address);
     if (!p) return p.error();
-    auto n = import_vector(ctx, m.normals, "mc layer normals");
+    auto n = import_vector(ctx, m.normals, "mc layer normals", device_address);
     if (!n) return n.error();
-    auto t = import_vector(ctx, m.indices, "mc layer triangles");
+    auto t = import_vector(ctx, m.indices, "mc layer triangles", device_address);
     if (!t) return t.error();
     out.layer.push_back({std::move(p->first), std::move(n->first), std::move(t->first)});
     out.layer_at.push_back({p->second, n->second, t->second});

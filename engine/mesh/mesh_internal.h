@@ -120,5 +120,8 @@ uint32_t& gpu_mask_split_for_tests();
 // Tests only: when true, the GPU mesher emits into shared buffers and copies them out even where the
 // device could take the layers' arrays in place.
 bool& gpu_copy_outputs_for_tests();
+// Tests only: when true, the emit pass writes through storage-buffer bindings even where the device
+// has buffer device addresses.
+bool& gpu_emit_bindings_for_tests();
 
 }  // namespace sonovox::mesh_internal

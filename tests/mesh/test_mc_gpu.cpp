@@ -115,10 +115,14 @@ TEST_CASE("GPU marching cubes emitted in many chunks, row masks over two binding
   auto ctx = gpu::test::make_test_context();
   const LabelVolume v = mesh_test::make_random({45, 37, 40}, 22, {180, 84, 136}, 2, 0.2);
   // In place (the layers' own arrays imported as buffers; lavapipe has VK_EXT_external_memory_host) and
-  // through the shared buffers that are copied out.
-  for (bool copy : {false, true}) {
+  // through the shared buffers that are copied out; written through buffer device addresses and through
+  // storage-buffer bindings.
+  for (int variant = 0; variant < 4; ++variant) {
+    const bool copy = variant & 1, bindings = variant & 2;
     for (const LayerSelection& sel : {LayerSelection::all_labels(), LayerSelection::skin_only()}) {
-      INFO((copy ? "shared buffers, " : "in place, ") << (sel.skin ? "skin" : "all labels"));
+      INFO((copy ? "shared buffers, " : "in place, ") << (bindings ? "bindings, " : "device addresses, ")
+                                                       << (sel.skin ? "skin" : "all labels"));
+      mesh_internal::gpu_emit_bindings_for_tests() = bindings;
       auto cpu = marching_cubes_cpu(v, {sel});
       REQUIRE(cpu.ok());
       mesh_internal::gpu_output_chunk_bytes_for_tests() = sel.skin ? 32 * 1024 : 256 * 1024;  // several chunks
@@ -129,6 +133,7 @@ TEST_CASE("GPU marching cubes emitted in many chunks, row masks over two binding
       mesh_internal::gpu_output_chunk_bytes_for_tests() = 0;
       mesh_internal::gpu_mask_split_for_tests() = 0;
       mesh_internal::gpu_copy_outputs_for_tests() = false;
+      mesh_internal::gpu_emit_bindings_for_tests() = false;
       if (!gpu) FAIL(gpu.error().message);
       CHECK(timing.outputs_in_place == (!copy && ctx.features().external_memory_host));
       CHECK(cpu->triangle_count() > (sel.skin ? 5'000u : 100'000u));  // more than one chunk holds

@@ -37,8 +37,8 @@ class Buffer {
   // A buffer over `size` bytes of the caller's memory at `host` (VK_EXT_external_memory_host,
   // features().external_memory_host): the GPU reads and writes that memory in place, with no copy.
   // `host` and `size` must be multiples of limits().min_imported_host_pointer_alignment, and the memory
-  // must stay allocated until the buffer is destroyed (the buffer never frees it). Uses desc.usage and
-  // desc.debug_name; the buffer is HostVisible with mapped() == host.
+  // must stay allocated until the buffer is destroyed (the buffer never frees it). Uses desc.usage,
+  // desc.device_address and desc.debug_name; the buffer is HostVisible with mapped() == host.
   static Result<Buffer> import_host(const Context& ctx, void* host, VkDeviceSize size, const BufferDesc& desc);
   // Adopts (Owned) or uses (Borrowed) existing handles. `memory` may be VK_NULL_HANDLE for a borrowed
   // buffer; `mapped` is the host pointer of a host-visible buffer (nullptr otherwise).

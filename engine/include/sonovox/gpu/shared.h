@@ -55,13 +55,15 @@ SVX_STD430_MEMBER(TestSaxpyPush, pad0, 24);
 SVX_STD430_MEMBER(TestSaxpyPush, pad1, 28);
 
 // --- mesh ---
-SVX_STD430_STRUCT(McPush, 48, 16);
+SVX_STD430_STRUCT(McPush, 80, 16);
 SVX_STD430_MEMBER(McPush, dispatch, 0);
 SVX_STD430_MEMBER(McPush, first, 16);
 SVX_STD430_MEMBER(McPush, total, 20);
 SVX_STD430_MEMBER(McPush, vertex_offset, 24);
 SVX_STD430_MEMBER(McPush, triangle_offset, 28);
 SVX_STD430_MEMBER(McPush, origin_voxel, 32);
+SVX_STD430_MEMBER(McPush, outputs, 48);
+SVX_STD430_MEMBER(McPush, triangles, 64);
 static_assert(offsetof(McPush, dispatch) == 0);
 // --- end mesh ---
 
