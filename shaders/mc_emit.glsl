@@ -8,8 +8,9 @@
 // invocation per y: the workgroup loads the pair's 11 x 11 rows into shared
 // memory once; invocation y walks the rows (x, y), x = 0..7, keeping the 4 x 4 rows around its row
 // (x - 1 .. x + 2, y - 1 .. y + 2) in registers, and writes at the row's offsets from the count pass, so
-// neighbouring invocations write neighbouring memory. Triangle corners on the pair's own rows are ranked
-// from registers; only those in a neighbouring block read its masks.
+// neighbouring invocations write neighbouring memory. Triangle corners are ranked in the masks of the
+// four rows a row's cubes reach (from registers, the halo rows included) and, where cube z = 7 has a
+// surface, of the four rows of the block above (read once a row).
 #include "mesh_mc_rows.glsl"
 
 layout(std430, set = 0, binding = kMcBindingRowMasks0) readonly buffer RowMasks0 { uint row_masks0[]; };
@@ -55,17 +56,9 @@ uint row_mask(uint pair, uint r) {
 }
 uint half_word(uint w, uint r) { return (w >> ((r & 1u) * 16u)) & 0xffffu; }
 
-// Global index of the vertex on edge `axis` of cube o (local, [0, 7]^3) of pair `pair`.
-uint vertex_index(uint pair, ivec3 o, uint axis) {
-  uint r = uint(o.x * 8 + o.y), bit = axis * 8u + uint(o.z);
-  uint before = half_word(prefix[pair * 32u + (r >> 1u)], r);
-  return offsets[pair * 2u] + before + uint(bitCount(row_mask(pair, r) & ((1u << bit) - 1u)));
-}
-
-// Per pair of the workgroup (slot): load_row(block, X, Y) at slot * 121 + (X + 1) * 11 + Y + 1, and
-// pair_of(owners[block * 12 + nb], label) of the blocks b + (nb & 1, nb >> 1 & 1, nb >> 2) at slot * 8 + nb.
 shared uint block_rows[kMcEmitPairsPerGroup * 121];
 shared uint nb_pair[kMcEmitPairsPerGroup * 8];
+shared uint nb_first[kMcEmitPairsPerGroup * 8];  // offsets[nb_pair * 2]: the neighbour pairs' first vertices
 // R[i][j]: row (x - 1 + i, y - 1 + j) as load_row() gives it (bit Z + 1 = voxel Z).
 uint R[4][4];
 int voxel(uint r, int z) { return int((r >> uint(z + 1)) & 1u); }
@@ -100,7 +93,9 @@ void main() {
     for (int k = y; k < 121; k += int(kMcEmitLanes)) block_rows[rb + k] = load_row(block, k / 11 - 1, k % 11 - 1, label);
     if (y >= 1) {  // the neighbours' pairs once per pair, not once per corner (kMcEmitLanes == 8)
       uint ob = owners[block * 12u + uint(y)];
-      nb_pair[nbb + y] = ob == 0xffffffffu ? 0u : pair_of(ob, label);
+      uint p = ob == 0xffffffffu ? 0u : pair_of(ob, label);
+      nb_pair[nbb + y] = p;
+      nb_first[nbb + y] = offsets[p * 2u];
     }
   }
   barrier();
@@ -120,7 +115,7 @@ void main() {
     const uint r00 = R[1][1] >> 1u, r10 = R[2][1] >> 1u, r01 = R[1][2] >> 1u, r11 = R[2][2] >> 1u;
     uint mask = slot_mask(r00, r10, r01);
     uint v = v0 + half_word(prefix[pair * 32u + (row >> 1u)], row);
-    while (mask != 0u) {  // vertices in slot order: the ranks vertex_index() counts
+    while (mask != 0u) {  // vertices in slot order: the ranks the triangles' corners count
       uint bit = uint(findLSB(mask));
       mask &= mask - 1u;
       uint a = bit >> 3u;
@@ -146,13 +141,24 @@ void main() {
     uint surf = surface_cubes(r00, r10, r01, r11);
     if (surf == 0u) continue;
     uint t = t0 + half_word(triangle_prefix[pair * 32u + (row >> 1u)], row);
-    // Masks and first vertices of the own rows (x + di, y + dj) a corner can be on (bit di + 2 dj).
-    uvec4 own_mask, own_first;  // vectors, not arrays: a per-lane component choice is a select, not a stack gather
+    // Masks and first vertices of the rows (x + di, y + dj) a corner can be on (d = di + 2 dj): `own`
+    // at z 0..7, in this block or, for x + di or y + dj = 8, in the neighbour whose row it is (the
+    // window's halo rows are that neighbour's rows, so the mask comes from registers too); `up` at
+    // z = 8, in the block above (only where cube z = 7 has a surface). So no corner needs a branch of
+    // its own: a per-corner branch to a neighbour costs the whole SIMD group, and lane y = 7 takes it in
+    // nearly every row. Vectors, not arrays: a per-lane component choice is a select, not a stack gather.
+    uvec4 own_mask, own_first, up_mask = uvec4(0u), up_first = uvec4(0u);
     for (int d = 0; d < 4; ++d) {
       int di = d & 1, dj = d >> 1;
       own_mask[d] = slot_mask(R[1 + di][1 + dj] >> 1u, R[2 + di][1 + dj] >> 1u, R[1 + di][2 + dj] >> 1u);
-      uint r = uint((x + di) * 8 + y + dj);
-      own_first[d] = x + di < 8 && y + dj < 8 ? v0 + half_word(prefix[pair * 32u + (r >> 1u)], r) : 0u;
+      uint xy = uint(x + di >= 8) | (uint(y + dj >= 8) << 1u), r = uint(((x + di) & 7) * 8 + ((y + dj) & 7));
+      uint p = xy == 0u ? pair : nb_pair[nbb + xy];
+      own_first[d] = (xy == 0u ? v0 : nb_first[nbb + xy]) + half_word(prefix[p * 32u + (r >> 1u)], r);
+      if ((surf & 0x80u) != 0u) {
+        uint pu = nb_pair[nbb + (xy | 4u)];
+        up_mask[d] = row_mask(pu, r);
+        up_first[d] = nb_first[nbb + (xy | 4u)] + half_word(prefix[pu * 32u + (r >> 1u)], r);
+      }
     }
     // One loop over the row's triangle corners (not cubes, then corners): the lanes' trip counts are
     // their rows' corner counts, so a lane with a five-triangle case does not hold up the others per cube.
@@ -171,14 +177,9 @@ void main() {
       hi >>= 4u;
       --left;
       ivec3 o = ivec3(x, y, int(z)) + edge_origin(edge);
-      uint nb = uint(o.x >= 8) | (uint(o.y >= 8) << 1) | (uint(o.z >= 8) << 2);
-      uint index;
-      if (nb == 0u) {
-        uint d = uint(o.x - x) | (uint(o.y - y) << 1u), bit = (edge >> 2u) * 8u + uint(o.z);
-        index = own_first[d] + uint(bitCount(own_mask[d] & ((1u << bit) - 1u)));
-      } else {
-        index = vertex_index(nb_pair[nbb + nb], o & 7, edge >> 2);
-      }
+      uint d = uint(o.x - x) | (uint(o.y - y) << 1u), bit = (edge >> 2u) * 8u + uint(o.z & 7);
+      bool up = o.z >= 8;
+      uint index = (up ? up_first[d] : own_first[d]) + uint(bitCount((up ? up_mask[d] : own_mask[d]) & ((1u << bit) - 1u)));
       write_index(w++, index - base);
     }
   }
