@@ -7,6 +7,7 @@
 // copies, and the outputs are read straight from the mapping. Outputs above one binding's range
 // (lavapipe: 128 MiB) are emitted in chunks of pairs bound at offsets into the same buffers.
 #include <cstring>
+#include <tuple>
 
 #include "mesh/mc_gpu_internal.h"
 #include "sonovox/shaders/mc_count_comp.h"
@@ -91,9 +92,15 @@ Result<Pipelines> make_pipelines(gpu::Context& ctx, bool skin, uint32_t mask_spl
 // The buffers of one run; `binding()` lists them in binding order, outputs at a chunk's offsets.
 struct Buffers {
   std::array<gpu::Buffer, kBindings> b;
+  // Bindings that view part of another binding's buffer (the leaves in place): (buffer binding, offset,
+  // range), or range 0 for the binding's own whole buffer.
+  std::array<std::tuple<uint32_t, VkDeviceSize, VkDeviceSize>, kBindings> view{};
   std::vector<gpu::StorageBinding> bindings(const McChunk* chunk = nullptr, const McOutputs* outputs = nullptr) const {
     std::vector<gpu::StorageBinding> out;
-    for (uint32_t i = 0; i < kBindings; ++i) out.push_back({i, &b[i]});
+    for (uint32_t i = 0; i < kBindings; ++i) {
+      const auto [src, offset, range] = view[i];
+      out.push_back(range ? gpu::StorageBinding{i, &b[src], offset, range} : gpu::StorageBinding{i, &b[i]});
+    }
     if (chunk) {
       const uint32_t at[3] = {sh::kMcBindingPositions, sh::kMcBindingNormals, sh::kMcBindingTriangles};
       for (int k = 0; k < 3; ++k) {
@@ -181,11 +188,24 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
   }
   for (Status s : {buf.set(ctx, sh::kMcBindingNeighbors, bricks.neighbors.size() * 4, "mc neighbors", bricks.neighbors.data()),
                    buf.set(ctx, sh::kMcBindingOwners, owners.size() * 4, "mc owners", owners.data()),
-                   buf.set(ctx, sh::kMcBindingLeaves0, leaves0 * leaf_bytes, "mc leaves 0", leaf_words.data()),
-                   buf.set(ctx, sh::kMcBindingLeaves1, (leaves - leaves0) * leaf_bytes, "mc leaves 1",
-                           leaf_words.data() + leaves0 * leaf_bytes / 4),
                    buf.set(ctx, sh::kMcBindingTable, table.size() * 4, "mc table", table.data())}) {
     if (!s) return s.error();
+  }
+  // The leaves (the largest input) read in place where the device imports host memory, else copied.
+  auto leaves_in_place = leaves > 0 && !gpu_copy_outputs_for_tests() ? mc_import_input(ctx, leaf_words, "mc leaves")
+                                                                     : Result<std::pair<gpu::Buffer, VkDeviceSize>>(
+                                                                           fail(ErrorCode::Unsupported, "no leaves"));
+  if (leaves_in_place) {
+    const VkDeviceSize at = leaves_in_place->second, bytes0 = leaves0 * leaf_bytes, bytes1 = (leaves - leaves0) * leaf_bytes;
+    buf.b[sh::kMcBindingLeaves0] = std::move(leaves_in_place->first);
+    buf.view[sh::kMcBindingLeaves0] = {sh::kMcBindingLeaves0, at, bytes0};
+    if (bytes1) buf.view[sh::kMcBindingLeaves1] = {sh::kMcBindingLeaves0, at + bytes0, bytes1};
+  } else {
+    for (Status s : {buf.set(ctx, sh::kMcBindingLeaves0, leaves0 * leaf_bytes, "mc leaves 0", leaf_words.data()),
+                     buf.set(ctx, sh::kMcBindingLeaves1, (leaves - leaves0) * leaf_bytes, "mc leaves 1",
+                             leaf_words.data() + leaves0 * leaf_bytes / 4)}) {
+      if (!s) return s.error();
+    }
   }
   sh::McPush push{};
   push.origin_voxel = glm::vec4(glm::vec3(bricks.origin_mm), float(bricks.voxel_mm));

@@ -71,6 +71,10 @@ struct McOutputs {
 // `device_address`: the buffers get device addresses (the emit pass writes through them).
 Result<McOutputs> mc_outputs_in_place(gpu::Context& ctx, const McPairs& pairs, const std::vector<uint32_t>& offsets,
                                       const LabelVolume& volume, bool skin, bool device_address);
+// An input read in place (VK_EXT_external_memory_host; the shaders only read it): the buffer over the
+// pages that hold `words`, and the offset of words[0] in it.
+Result<std::pair<gpu::Buffer, VkDeviceSize>> mc_import_input(gpu::Context& ctx, const std::vector<uint32_t>& words,
+                                                             const char* name);
 // After the emit: checks that every triangle names a vertex of its layer and names the layers.
 Result<MeshSet> mc_finish_in_place(McOutputs&& out, const LabelVolume& volume);
 

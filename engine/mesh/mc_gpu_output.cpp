@@ -67,10 +67,13 @@ void size_for_import(std::vector<T>& v, size_t n) {
 // The buffer over the aligned pages that hold v's storage (its capacity), and v's offset in it. Every
 // page of that range holds some of v's bytes, so all of it is mapped.
 template <class T>
-Result<std::pair<gpu::Buffer, VkDeviceSize>> import_vector(gpu::Context& ctx, std::vector<T>& v, const char* name,
+Result<std::pair<gpu::Buffer, VkDeviceSize>> import_vector(gpu::Context& ctx, const std::vector<T>& v, const char* name,
                                                            bool device_address) {
   const uint64_t align = ctx.limits().min_imported_host_pointer_alignment;
   const uintptr_t data = reinterpret_cast<uintptr_t>(v.data());
+  if (!ctx.features().external_memory_host || align == 0 || v.capacity() == 0) {
+    return fail(ErrorCode::Unsupported, "marching cubes: importing '", name, "' needs VK_EXT_external_memory_host");
+  }
   const uintptr_t lo = data / align * align, hi = (data + v.capacity() * sizeof(T) + align - 1) / align * align;
   auto buf = gpu::Buffer::import_host(ctx, reinterpret_cast<void*>(lo), hi - lo,
                                      {.device_address = device_address, .debug_name = name});
@@ -79,6 +82,11 @@ Result<std::pair<gpu::Buffer, VkDeviceSize>> import_vector(gpu::Context& ctx, st
 }
 
 }  // namespace
+
+Result<std::pair<gpu::Buffer, VkDeviceSize>> mc_import_input(gpu::Context& ctx, const std::vector<uint32_t>& words,
+                                                             const char* name) {
+  return import_vector(ctx, words, name, false);
+}
 
 Result<McOutputs> mc_outputs_in_place(gpu::Context& ctx, const McPairs& pairs, const std::vector<uint32_t>& offsets,
                                       const LabelVolume& volume, bool skin, bool device_address) {
@@ -114,14 +122,21 @@ Result<McOutputs> mc_outputs_in_place(gpu::Context& ctx, const McPairs& pairs, c
 
 namespace {
 
-// Every index of every layer names one of its vertices.
+// Every index of every layer names one of its vertices. In pieces of at most 4 Mi indices, so that the
+// largest layers do not leave one thread alone at the end.
 Status check_indices(const MeshSet& set) {
+  constexpr size_t kPiece = size_t(1) << 22;
+  std::vector<std::pair<uint32_t, size_t>> pieces;  // layer, first index
+  for (uint32_t i = 0; i < set.layers.size(); ++i) {
+    for (size_t k = 0; k < set.layers[i].indices.size(); k += kPiece) pieces.emplace_back(i, k);
+  }
   std::atomic<bool> broken{false};
-  tbb::parallel_for(size_t(0), set.layers.size(), [&](size_t i) {
-    const SurfaceMesh& m = set.layers[i];
+  tbb::parallel_for(size_t(0), pieces.size(), [&](size_t p) {
+    const SurfaceMesh& m = set.layers[pieces[p].first];
+    const size_t k0 = pieces[p].second, k1 = std::min(k0 + kPiece, m.indices.size());
     uint32_t worst = 0;
-    for (uint32_t k : m.indices) worst = std::max(worst, k);
-    if (!m.indices.empty() && worst >= m.positions_mm.size()) broken = true;
+    for (size_t k = k0; k < k1; ++k) worst = std::max(worst, m.indices[k]);
+    if (worst >= m.positions_mm.size()) broken = true;
   });
   if (broken) return fail(ErrorCode::Internal, "marching cubes (GPU): a triangle refers to a vertex outside its layer");
   return ok_status();
