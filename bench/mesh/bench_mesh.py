@@ -35,19 +35,30 @@ def run(cmd):
     return json.loads(out.strip().splitlines()[-1])
 
 
+def alternate(n, runs):
+    """n rounds of the runs, one after another in each round; `runs(raw, dims)` names each run's command
+    (raw: the body's labels exported for VTK, dims: its size)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        raw = run([str(exe), a.body, "export-raw", f"{tmp}/labels.raw"])
+        cmds = runs(f"{tmp}/labels.raw", [str(d) for d in raw["dims"]])
+        rounds = []
+        for i in range(n):
+            r = {k: run(c) for k, c in cmds.items()}
+            rounds.append(r)
+            print(json.dumps(r), file=sys.stderr)
+    return rounds
+
+
+def vtk(peer, raw, dims):
+    return [a.python, str(Path(__file__).with_name("vtk_peers.py")), peer, raw, *dims]
+
+
 def skin_rounds(n):
     """Alternating rounds of the three skin meshers on a quiet machine; medians and their ratios."""
     import statistics
-    with tempfile.TemporaryDirectory() as tmp:
-        raw = run([str(exe), a.body, "export-raw", f"{tmp}/labels.raw"])
-        dims = [str(d) for d in raw["dims"]]
-        fe = [a.python, str(Path(__file__).with_name("vtk_peers.py")), "flying-edges", f"{tmp}/labels.raw", *dims]
-        rounds = []
-        for i in range(n):
-            r = {"mc-skin": run([str(exe), a.body, "mc-skin"]), "openvdb-skin": run([str(exe), a.body, "openvdb-skin"]),
-                 "flying-edges": run(fe)}
-            rounds.append(r)
-            print(json.dumps(r), file=sys.stderr)
+    rounds = alternate(n, lambda raw, dims: {"mc-skin": [str(exe), a.body, "mc-skin"],
+                                             "openvdb-skin": [str(exe), a.body, "openvdb-skin"],
+                                             "flying-edges": vtk("flying-edges", raw, dims)})
     print("| round | sonovox mc skin s [GPU ms] | OpenVDB volumeToMesh s | vtkFlyingEdges3D s |\n|---|---|---|---|")
     for i, r in enumerate(rounds):
         print(f"| {i + 1} | {r['mc-skin']['seconds']:.3f} [{r['mc-skin']['gpu_ms']:.0f}] | "
@@ -67,15 +78,8 @@ def skin_rounds(n):
 def all_rounds(n):
     """Alternating rounds of sonovox's all-tissue marching cubes and vtkSurfaceNets3D; medians, ratio."""
     import statistics
-    with tempfile.TemporaryDirectory() as tmp:
-        raw = run([str(exe), a.body, "export-raw", f"{tmp}/labels.raw"])
-        dims = [str(d) for d in raw["dims"]]
-        sn = [a.python, str(Path(__file__).with_name("vtk_peers.py")), "surface-nets", f"{tmp}/labels.raw", *dims]
-        rounds = []
-        for i in range(n):
-            r = {"mc-all": run([str(exe), a.body, "mc-all"]), "surface-nets": run(sn)}
-            rounds.append(r)
-            print(json.dumps(r), file=sys.stderr)
+    rounds = alternate(n, lambda raw, dims: {"mc-all": [str(exe), a.body, "mc-all"],
+                                             "surface-nets": vtk("surface-nets", raw, dims)})
     print("| round | sonovox mc all tissues s [GPU ms] | vtkSurfaceNets3D s |\n|---|---|---|")
     for i, r in enumerate(rounds):
         print(f"| {i + 1} | {r['mc-all']['seconds']:.3f} [{r['mc-all']['gpu_ms']:.0f}] | {r['surface-nets']['seconds']:.3f} |")
@@ -104,7 +108,7 @@ with tempfile.TemporaryDirectory() as tmp:
     dims = [str(d) for d in raw["dims"]]
     for r in ("flying-edges", "surface-nets"):
         try:
-            res[r] = run([a.python, str(Path(__file__).with_name("vtk_peers.py")), r, f"{tmp}/labels.raw", *dims])
+            res[r] = run(vtk(r, f"{tmp}/labels.raw", dims))
             print(json.dumps(res[r]), file=sys.stderr)
         except subprocess.CalledProcessError as e:
             print(f"{r}: skipped ({e.stderr.strip().splitlines()[-1] if e.stderr else e})", file=sys.stderr)

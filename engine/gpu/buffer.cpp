@@ -81,13 +81,7 @@ Result<Buffer> Buffer::create(const Context& ctx, const BufferDesc& desc) {
     SVX_VK_TRY(vkMapMemory(device, buf.s_.memory, 0, VK_WHOLE_SIZE, 0, &buf.s_.mapped),
                "vkMapMemory (" + describe(desc) + ")");
   }
-  if (desc.device_address) {
-    VkBufferDeviceAddressInfo addr{VK_STRUCTURE_TYPE_BUFFER_DEVICE_ADDRESS_INFO};
-    addr.buffer = buf.s_.buffer;
-    buf.s_.address = vkGetBufferDeviceAddress(device, &addr);
-  }
-  ctx.set_debug_name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(buf.s_.buffer), desc.debug_name);
-  ctx.set_debug_name(VK_OBJECT_TYPE_DEVICE_MEMORY, reinterpret_cast<uint64_t>(buf.s_.memory), desc.debug_name);
+  buf.finish(ctx, desc);
   return buf;
 }
 
@@ -154,14 +148,18 @@ Result<Buffer> Buffer::import_host(const Context& ctx, void* host, VkDeviceSize 
   SVX_VK_TRY(allocate_memory(device, &alloc, &buf.s_.memory, desc.debug_name), "vkAllocateMemory (import " + what + ")");
   SVX_VK_TRY(vkBindBufferMemory(device, buf.s_.buffer, buf.s_.memory, 0), "vkBindBufferMemory");
   buf.s_.mapped = host;
+  buf.finish(ctx, desc);
+  return buf;
+}
+
+void Buffer::finish(const Context& ctx, const BufferDesc& desc) {
   if (desc.device_address) {
     VkBufferDeviceAddressInfo addr{VK_STRUCTURE_TYPE_BUFFER_DEVICE_ADDRESS_INFO};
-    addr.buffer = buf.s_.buffer;
-    buf.s_.address = vkGetBufferDeviceAddress(device, &addr);
+    addr.buffer = s_.buffer;
+    s_.address = vkGetBufferDeviceAddress(s_.device, &addr);
   }
-  ctx.set_debug_name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(buf.s_.buffer), desc.debug_name);
-  ctx.set_debug_name(VK_OBJECT_TYPE_DEVICE_MEMORY, reinterpret_cast<uint64_t>(buf.s_.memory), desc.debug_name);
-  return buf;
+  ctx.set_debug_name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(s_.buffer), desc.debug_name);
+  ctx.set_debug_name(VK_OBJECT_TYPE_DEVICE_MEMORY, reinterpret_cast<uint64_t>(s_.memory), desc.debug_name);
 }
 
 Buffer Buffer::wrap(VkDevice device, VkBuffer buffer, VkDeviceMemory memory, VkDeviceSize size,

@@ -7,6 +7,7 @@
 // copies, and the outputs are read straight from the mapping. Outputs above one binding's range
 // (lavapipe: 128 MiB) are emitted in chunks of pairs bound at offsets into the same buffers.
 #include <cstring>
+#include <optional>
 #include <tuple>
 
 #include "mesh/mc_gpu_internal.h"
@@ -192,9 +193,10 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
     if (!s) return s.error();
   }
   // The leaves (the largest input) read in place where the device imports host memory, else copied.
-  auto leaves_in_place = leaves > 0 && !gpu_copy_outputs_for_tests() ? mc_import_input(ctx, leaf_words, "mc leaves")
-                                                                     : Result<std::pair<gpu::Buffer, VkDeviceSize>>(
-                                                                           fail(ErrorCode::Unsupported, "no leaves"));
+  std::optional<std::pair<gpu::Buffer, VkDeviceSize>> leaves_in_place;
+  if (leaves > 0 && !gpu_copy_outputs_for_tests()) {
+    if (auto imported = mc_import_input(ctx, leaf_words, "mc leaves")) leaves_in_place = std::move(*imported);
+  }
   if (leaves_in_place) {
     const VkDeviceSize at = leaves_in_place->second, bytes0 = leaves0 * leaf_bytes, bytes1 = (leaves - leaves0) * leaf_bytes;
     buf.b[sh::kMcBindingLeaves0] = std::move(leaves_in_place->first);

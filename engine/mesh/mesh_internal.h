@@ -117,8 +117,8 @@ McMode make_mode(const LayerSelection& selection);
 uint64_t& gpu_output_chunk_bytes_for_tests();
 // Tests only: when non-zero, the pair where the GPU's row masks move to their second binding.
 uint32_t& gpu_mask_split_for_tests();
-// Tests only: when true, the GPU mesher emits into shared buffers and copies them out even where the
-// device could take the layers' arrays in place.
+// Tests only: when true, the GPU mesher copies its leaves into a buffer and emits into shared buffers
+// that it copies out, even where the device could read and write the arrays in place.
 bool& gpu_copy_outputs_for_tests();
 // Tests only: when true, the emit pass writes through storage-buffer bindings even where the device
 // has buffer device addresses.

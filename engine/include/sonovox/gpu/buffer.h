@@ -82,6 +82,8 @@ class Buffer {
   }
 
  private:
+  // The last step of create() and import_host(): the device address when asked for, the debug names.
+  void finish(const Context& ctx, const BufferDesc& desc);
   struct State {
     VkDevice device = VK_NULL_HANDLE;
     VkBuffer buffer = VK_NULL_HANDLE;
