@@ -154,8 +154,11 @@ vec4 map_inverse(vec3 p, inout int hint) {
   if (!found) {
     float score[kRigMapMaxCandidates];
     int cand[kRigMapMaxCandidates];
-    uint n = 0u;
     uint max_c = min(P.counts.z, kRigMapMaxCandidates);
+    for (uint k = 0u; k < kRigMapMaxCandidates; ++k) {
+      score[k] = 3.0e38;
+      cand[k] = -1;
+    }
     for (uint j = 0u; j < P.counts.x; ++j) {
       vec4 hr = map_joints[2u * j];
       if (hr.w <= 0.0) continue;
@@ -163,18 +166,22 @@ vec4 map_inverse(vec3 p, inout int hint) {
       float d = segment_distance(hr.xyz, map_joints[2u * j + 1u].xyz, p);
       if (d > reach) continue;
       float s = d / reach;
-      // insertion into the sorted list of the best max_c (stable: equal scores keep joint order)
-      if (n == max_c && s >= score[n - 1u]) continue;
-      if (n < max_c) n++;
-      int k = int(n) - 1;
-      while (k > 0 && score[k - 1] > s) {
-        score[k] = score[k - 1];
-        cand[k] = cand[k - 1];
-        k--;
+      // insertion into the sorted list of the best max_c (stable: equal scores keep joint order), by
+      // swapping down the slots: constant indices, so the lists stay in registers on CPU drivers
+      int cj = int(j);
+      for (uint k = 0u; k < kRigMapMaxCandidates; ++k) {
+        if (k < max_c && s < score[k]) {
+          float ts = score[k];
+          int tc = cand[k];
+          score[k] = s;
+          cand[k] = cj;
+          s = ts;
+          cj = tc;
+        }
       }
-      score[k] = s;
-      cand[k] = int(j);
     }
+    uint n = 0u;
+    for (uint k = 0u; k < kRigMapMaxCandidates; ++k) n += cand[k] >= 0 ? 1u : 0u;
     // Starts inside the body (in the candidate's or a relative's voxels) first; when none lands in the
     // body and p lies in a bent joint's zone, the starts outside it (the outer side of a bend stretches
     // tissue away from where either bone's rigid inverse looks). Only the first kind feed Newton.

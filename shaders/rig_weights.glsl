@@ -58,54 +58,60 @@ vec2 svx_rig_zone(uint k, vec3 p) {
               svx_rig_radial_keep(rho, fade.x, fade.y) * svx_rig_radial_keep(max(t, 0.0), fade.z, fade.w));
 }
 
+// Fixed slots (0 the owner, 1 the parent, 2-5 the children; an absent one weighs 0, which changes no sum)
+// and constant loop bounds: once the loops unroll every array index is a constant, so CPU drivers keep the
+// arrays in registers (a per-lane index into a local array becomes a scatter/gather on llvmpipe). Same
+// results as the C++ (zeros add exactly; the first of equal weights wins, as there).
 void svx_rig_weights(uint owner_joint, vec3 p_mm, out uvec4 joints, out vec4 weights) {
   uint cj[6];
   float cw[6];
-  uint n = 1u;
+  uvec4 info = svx_rig_joints[owner_joint].info;
+  uvec4 kids = svx_rig_joints[owner_joint].children;
   cj[0] = owner_joint;
   cw[0] = 0.0;
-  float others = 0.0;
-  uvec4 info = svx_rig_joints[owner_joint].info;
+  cj[1] = info.x;
+  cw[1] = 0.0;
   if (info.x != kRigNoJoint) {
     vec2 sf = svx_rig_zone(owner_joint, p_mm);
-    cj[n] = info.x;
-    cw[n] = (1.0 - sf.x) * sf.y;
-    others += cw[n];
-    n++;
+    cw[1] = (1.0 - sf.x) * sf.y;
   }
-  uvec4 kids = svx_rig_joints[owner_joint].children;
-  for (uint c = 0u; c < info.y; ++c) {
-    uint k = kids[c];
-    vec2 sf = svx_rig_zone(k, p_mm);
-    cj[n] = k;
-    cw[n] = sf.x * sf.y;
-    others += cw[n];
-    n++;
+  float others = cw[1];
+  for (uint c = 0u; c < 4u; ++c) {
+    cj[2u + c] = kids[c];
+    cw[2u + c] = 0.0;
+    if (c < info.y) {
+      vec2 sf = svx_rig_zone(kids[c], p_mm);
+      cw[2u + c] = sf.x * sf.y;
+    }
+    others += cw[2u + c];
   }
   if (others > 1.0) {
-    for (uint i = 1u; i < n; ++i) cw[i] /= others;
+    for (uint i = 1u; i < 6u; ++i) cw[i] /= others;
     cw[0] = 0.0;
   } else {
     cw[0] = 1.0 - others;
   }
+  // The four largest (first index wins ties), renormalised; a slot with none left keeps joint 0, weight 0.
   joints = uvec4(0u);
   weights = vec4(0.0);
-  bool taken[6] = bool[6](false, false, false, false, false, false);
+  uint taken = 0u;
   float sum = 0.0;
-  uint count = 0u;
   for (uint slot = 0u; slot < 4u; ++slot) {
-    int best = -1;
-    for (uint i = 0u; i < n; ++i) {
-      if (!taken[i] && cw[i] > 0.0 && (best < 0 || cw[i] > cw[best])) best = int(i);
+    float bw = 0.0;
+    uint bj = 0u, bbit = 0u;
+    for (uint i = 0u; i < 6u; ++i) {
+      if ((taken & (1u << i)) == 0u && cw[i] > bw) {
+        bw = cw[i];
+        bj = cj[i];
+        bbit = 1u << i;
+      }
     }
-    if (best < 0) break;
-    taken[best] = true;
-    joints[slot] = cj[best];
-    weights[slot] = cw[best];
-    sum += cw[best];
-    count = slot + 1u;
+    taken |= bbit;
+    joints[slot] = bj;
+    weights[slot] = bw;
+    sum += bw;
   }
-  for (uint i = 0u; i < count; ++i) weights[i] /= sum;
+  weights /= sum;
 }
 
 #endif
