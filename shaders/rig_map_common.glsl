@@ -83,11 +83,12 @@ vec3 fixed_point(int candidate, vec3 p, vec3 q) {
   return q;
 }
 
-// Damped Newton steps on F(q) - p (finite-difference Jacobian); returns the residual.
+// Damped Newton steps on F(q) - p (finite-difference Jacobian); returns the residual. F(q) is carried from
+// the accepted line-search point to the next step.
 float newton(vec3 p, inout vec3 q, float res, float target, uint steps) {
   int owner;
+  vec3 f0 = forward(q, owner);
   for (uint it = 0u; it < steps && res > target; ++it) {
-    vec3 f0 = forward(q, owner);
     float h = 0.25 * P.field_origin_voxel.w;
     mat3 jac;
     for (int c = 0; c < 3; ++c) {
@@ -100,9 +101,11 @@ float newton(vec3 p, inout vec3 q, float res, float target, uint steps) {
     bool improved = false;
     for (float t = 1.0; t >= 1.0 / 16.0; t *= 0.5) {
       vec3 qn = q + t * step;
-      float rn = length(forward(qn, owner) - p);
+      vec3 fn = forward(qn, owner);
+      float rn = length(fn - p);
       if (rn < res) {
         q = qn;
+        f0 = fn;
         res = rn;
         improved = true;
         break;

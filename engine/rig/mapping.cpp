@@ -90,11 +90,12 @@ glm::dvec3 fixed_point(const OwnershipField& field, const Deformation& deformati
   return q;
 }
 
-// Damped Newton steps on F(q) - p with a finite-difference Jacobian; returns the residual.
+// Damped Newton steps on F(q) - p with a finite-difference Jacobian; returns the residual. F(q) is carried
+// from the accepted line-search point to the next step.
 double newton(const OwnershipField& field, const Deformation& deformation, const glm::dvec3& p_mm, glm::dvec3& q,
               double res, double accept_mm, int steps) {
+  glm::dvec3 f0 = forward_point(field, deformation, q);
   for (int it = 0; it < steps && res > accept_mm; ++it) {
-    const glm::dvec3 f0 = forward_point(field, deformation, q);
     const double h = 0.25 * field.owners().voxel_mm();
     glm::dmat3 jac;
     for (int c = 0; c < 3; ++c) {
@@ -107,9 +108,11 @@ double newton(const OwnershipField& field, const Deformation& deformation, const
     bool improved = false;
     for (double t = 1.0; t >= 1.0 / 16.0; t *= 0.5) {
       const glm::dvec3 qn = q + t * step;
-      const double rn = glm::length(forward_point(field, deformation, qn) - p_mm);
+      const glm::dvec3 fn = forward_point(field, deformation, qn);
+      const double rn = glm::length(fn - p_mm);
       if (rn < res) {
         q = qn;
+        f0 = fn;
         res = rn;
         improved = true;
         break;
