@@ -78,7 +78,7 @@ vec3 fixed_point(int candidate, vec3 p, vec3 q) {
     vec3 next = r - (P.counts.w != 0u ? svx_breath_offset(P.breath, q) : vec3(0.0));
     float step = length(next - q);
     q = next;
-    if (step < 1.0e-4) break;
+    if (step < kRigMapFixedPointStepVoxels * P.field_origin_voxel.w) break;
   }
   return q;
 }

@@ -320,6 +320,10 @@ SVX_CONST(uint, kRigMapInverse, 2u);
 SVX_CONST(float, kRigMapOutside, -1.0e7);  // mm: where points that map outside the body are sent
 SVX_CONST(float, kRigMapReachMarginMm, 10.0);  // candidate bones: posed segment within reach + this
 SVX_CONST(uint, kRigMapMaxCandidates, 8u);
+// A fixed point stops once a step moves q by less than this many field voxels (a quarter of the polish
+// target, InverseOptions::converge_voxels = 0.02). The former fixed 1e-4 mm is below float rounding at
+// body coordinates (hundreds of mm), so in blend zones the GPU ran every step.
+SVX_CONST(float, kRigMapFixedPointStepVoxels, 0.005);
 SVX_CONST(float, kRigMapBendDeg, 15.0);  // a joint bent by more than this tries starts outside the body
 SVX_CONST(float, kRigMapBendZone, 2.7);  // x blend radius: holds the zone (|t| <= r, rho <= 2.5 r)
 // Each invocation maps kRigMapChunk consecutive points (the scanner writes them along a line, so one

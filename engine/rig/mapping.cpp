@@ -85,7 +85,7 @@ glm::dvec3 fixed_point(const OwnershipField& field, const Deformation& deformati
     const glm::dvec3 next = r - breath_offset(deformation.breath, q);
     const double step = glm::length(next - q);
     q = next;
-    if (step < 1e-4) break;
+    if (step < double(gpu::shader::kRigMapFixedPointStepVoxels) * field.owners().voxel_mm()) break;
   }
   return q;
 }
