@@ -11,6 +11,7 @@ const char* to_string(ErrorCode code) {
     case ErrorCode::Unsupported: return "unsupported";
     case ErrorCode::OutOfMemory: return "out of memory";
     case ErrorCode::DeviceLost: return "device lost";
+    case ErrorCode::Timeout: return "timeout";
     case ErrorCode::Internal: return "internal error";
   }
   return "unknown error";
@@ -24,6 +25,7 @@ int exit_status(ErrorCode code) {
     case ErrorCode::Unsupported: return 5;
     case ErrorCode::OutOfMemory: return 6;
     case ErrorCode::DeviceLost: return 7;
+    case ErrorCode::Timeout: return 8;
     case ErrorCode::Internal: return 70;
   }
   return 1;

@@ -9,6 +9,7 @@ add_library(sonovox_gpu STATIC
   context.cpp
   descriptor.cpp
   device_info.cpp
+  device_ref.cpp
   device_select.cpp
   dispatch.cpp
   fault.cpp

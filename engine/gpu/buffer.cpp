@@ -184,6 +184,7 @@ Buffer::~Buffer() { destroy(); }
 
 void Buffer::destroy() {
   if (s_.ownership == Ownership::Owned && s_.device != VK_NULL_HANDLE) {
+    s_.device.settle();
     // vkFreeMemory unmaps implicitly.
     if (s_.buffer != VK_NULL_HANDLE) vkDestroyBuffer(s_.device, s_.buffer, nullptr);
     if (s_.memory != VK_NULL_HANDLE) vkFreeMemory(s_.device, s_.memory, nullptr);

@@ -48,7 +48,10 @@ CommandPool& CommandPool::operator=(CommandPool&& other) noexcept {
 CommandPool::~CommandPool() { destroy(); }
 
 void CommandPool::destroy() {
-  if (pool_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) vkDestroyCommandPool(device_, pool_, nullptr);
+  if (pool_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) {
+    device_.settle();
+    vkDestroyCommandPool(device_, pool_, nullptr);
+  }
   pool_ = VK_NULL_HANDLE;
 }
 
@@ -110,7 +113,10 @@ Fence& Fence::operator=(Fence&& other) noexcept {
 Fence::~Fence() { destroy(); }
 
 void Fence::destroy() {
-  if (fence_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) vkDestroyFence(device_, fence_, nullptr);
+  if (fence_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) {
+    device_.settle();
+    vkDestroyFence(device_, fence_, nullptr);
+  }
   fence_ = VK_NULL_HANDLE;
 }
 
@@ -119,8 +125,10 @@ VkFence Fence::release() { return std::exchange(fence_, VK_NULL_HANDLE); }
 Status Fence::wait(std::chrono::nanoseconds timeout) const {
   const VkResult r = vkWaitForFences(device_, 1, &fence_, VK_TRUE, static_cast<uint64_t>(timeout.count()));
   if (r == VK_TIMEOUT) {
-    return fail(ErrorCode::Internal, "GPU work did not finish within ",
-                std::chrono::duration_cast<std::chrono::milliseconds>(timeout).count(), " ms");
+    device_.mark_pending();  // whatever uses the work's objects waits for it before freeing them
+    const double s = std::chrono::duration<double>(timeout).count();
+    return fail(ErrorCode::Timeout, "GPU work did not finish within ", s, " s (the submit timeout: ContextDesc::"
+                "submit_timeout, env SONOVOX_GPU_TIMEOUT=SECONDS; a heavy job on a busy CPU driver may need more)");
   }
   SVX_VK_TRY(r, "vkWaitForFences");
   return ok_status();
@@ -186,8 +194,8 @@ Status Context::submit_and_wait_impl(const std::function<Status(VkCommandBuffer)
   Impl& im = *impl_;
   if (im.submit_pending) {
     // The last submission timed out; its command buffer may still be executing.
-    SVX_VK_TRY(vkQueueWaitIdle(im.queue), "vkQueueWaitIdle (after an earlier timeout)");
-    im.submit_pending = false;
+    im.settle();
+    if (im.submit_pending) return fail(ErrorCode::DeviceLost, "vkQueueWaitIdle failed after an earlier timeout");
   }
   VkCommandBuffer cmd = im.submit_cmd;
   SVX_VK_TRY(vkResetCommandBuffer(cmd, 0), "vkResetCommandBuffer");
@@ -198,10 +206,8 @@ Status Context::submit_and_wait_impl(const std::function<Status(VkCommandBuffer)
   if (!recorded) return recorded;
   SVX_VK_TRY(vkResetFences(im.device, 1, &im.submit_fence), "vkResetFences");
   if (Status s = submit(*this, cmd, im.submit_fence); !s) return s;
-  const Fence fence = Fence::wrap(im.device, im.submit_fence, Ownership::Borrowed);
-  Status waited = fence.wait(im.submit_timeout);
-  if (!waited) im.submit_pending = true;
-  return waited;
+  const Fence fence = Fence::wrap(im.device, im.submit_fence, Ownership::Borrowed);  // marks pending on timeout
+  return fence.wait(im.submit_timeout);
 }
 
 }  // namespace sonovox::gpu

@@ -246,6 +246,9 @@ bool validation_requested_by_env() {
 }
 
 Context::Impl::~Impl() {
+  // Unregistered before the device goes, so a new device that reuses the handle value is never confused
+  // with this one.
+  device_registry::remove(device, this);
   if (device != VK_NULL_HANDLE) {
     // Nothing of ours may be pending when the pool goes: wait for the device we own; for a borrowed
     // one, only when a submission of ours timed out (the host's queue is otherwise none of our business).
@@ -263,8 +266,16 @@ Context::Impl::~Impl() {
 }
 
 Result<Context> Context::create(const ContextDesc& desc) {
-  auto im = std::make_unique<Impl>();
+  auto im = std::make_shared<Impl>();
   im->submit_timeout = desc.submit_timeout;
+  if (const char* t = std::getenv("SONOVOX_GPU_TIMEOUT"); t != nullptr && *t != '\0' && !parse_timeout_seconds(t)) {
+    return fail(ErrorCode::InvalidArgument, "env SONOVOX_GPU_TIMEOUT='", t,
+                "': expected the submit timeout in seconds, a number > 0 (e.g. 1800)");
+  }
+  if (desc.submit_timeout.count() <= 0) {
+    return fail(ErrorCode::InvalidArgument, "ContextDesc::submit_timeout must be positive, got ",
+                desc.submit_timeout.count(), " ms");
+  }
   Status made = desc.borrowed ? wrap_borrowed(*im, desc) : create_owned(*im, desc);
   if (!made) {  // ~Impl releases whatever was made
     Error e = made.error();
@@ -278,6 +289,7 @@ Result<Context> Context::create(const ContextDesc& desc) {
   }
   vkGetPhysicalDeviceMemoryProperties(im->physical, &im->memory);
   if (Status s = create_submit_objects(*im); !s) return s.error();
+  device_registry::add(im->device, im);
   return Context(std::move(im));
 }
 
@@ -296,7 +308,7 @@ Result<std::vector<DeviceInfo>> Context::list_devices() {
   return infos;
 }
 
-Context::Context(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Context::Context(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Context::Context(Context&&) noexcept = default;
 Context& Context::operator=(Context&&) noexcept = default;
 Context::~Context() = default;

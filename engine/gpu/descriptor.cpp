@@ -107,7 +107,10 @@ DescriptorPool& DescriptorPool::operator=(DescriptorPool&& other) noexcept {
 DescriptorPool::~DescriptorPool() { destroy(); }
 
 void DescriptorPool::destroy() {
-  if (pool_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) vkDestroyDescriptorPool(device_, pool_, nullptr);
+  if (pool_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) {
+    device_.settle();
+    vkDestroyDescriptorPool(device_, pool_, nullptr);
+  }
   pool_ = VK_NULL_HANDLE;
 }
 

@@ -124,6 +124,7 @@ Image::~Image() { destroy(); }
 
 void Image::destroy() {
   if (s_.ownership == Ownership::Owned && s_.device != VK_NULL_HANDLE) {
+    s_.device.settle();
     if (s_.view != VK_NULL_HANDLE) vkDestroyImageView(s_.device, s_.view, nullptr);
     if (s_.image != VK_NULL_HANDLE) vkDestroyImage(s_.device, s_.image, nullptr);
     if (s_.memory != VK_NULL_HANDLE) vkFreeMemory(s_.device, s_.memory, nullptr);

@@ -62,7 +62,10 @@ ShaderModule& ShaderModule::operator=(ShaderModule&& other) noexcept {
 ShaderModule::~ShaderModule() { destroy(); }
 
 void ShaderModule::destroy() {
-  if (module_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) vkDestroyShaderModule(device_, module_, nullptr);
+  if (module_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) {
+    device_.settle();
+    vkDestroyShaderModule(device_, module_, nullptr);
+  }
   module_ = VK_NULL_HANDLE;
 }
 
@@ -154,6 +157,7 @@ ComputePipeline::~ComputePipeline() { destroy(); }
 
 void ComputePipeline::destroy() {
   if (s_.ownership == Ownership::Owned && s_.device != VK_NULL_HANDLE) {
+    s_.device.settle();
     if (s_.pipeline != VK_NULL_HANDLE) vkDestroyPipeline(s_.device, s_.pipeline, nullptr);
     if (s_.layout != VK_NULL_HANDLE) vkDestroyPipelineLayout(s_.device, s_.layout, nullptr);
     if (s_.set_layout != VK_NULL_HANDLE) vkDestroyDescriptorSetLayout(s_.device, s_.set_layout, nullptr);

@@ -79,7 +79,10 @@ TimestampPool& TimestampPool::operator=(TimestampPool&& other) noexcept {
 TimestampPool::~TimestampPool() { destroy(); }
 
 void TimestampPool::destroy() {
-  if (pool_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) vkDestroyQueryPool(device_, pool_, nullptr);
+  if (pool_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) {
+    device_.settle();
+    vkDestroyQueryPool(device_, pool_, nullptr);
+  }
   pool_ = VK_NULL_HANDLE;
 }
 

@@ -20,6 +20,7 @@ svx_status to_status(ErrorCode code) {
     case ErrorCode::Unsupported: return SVX_ERROR_UNSUPPORTED;
     case ErrorCode::OutOfMemory: return SVX_ERROR_OUT_OF_MEMORY;
     case ErrorCode::DeviceLost: return SVX_ERROR_DEVICE_LOST;
+    case ErrorCode::Timeout: return SVX_ERROR_TIMEOUT;
     case ErrorCode::Internal: return SVX_ERROR_INTERNAL;
   }
   return SVX_ERROR_INTERNAL;
@@ -56,6 +57,7 @@ SVX_API const char* svx_status_string(svx_status status) {
     case SVX_ERROR_UNSUPPORTED: return "SVX_ERROR_UNSUPPORTED";
     case SVX_ERROR_OUT_OF_MEMORY: return "SVX_ERROR_OUT_OF_MEMORY";
     case SVX_ERROR_DEVICE_LOST: return "SVX_ERROR_DEVICE_LOST";
+    case SVX_ERROR_TIMEOUT: return "SVX_ERROR_TIMEOUT";
     case SVX_ERROR_BUFFER_TOO_SMALL: return "SVX_ERROR_BUFFER_TOO_SMALL";
     case SVX_ERROR_INTERNAL: return "SVX_ERROR_INTERNAL";
     default: return "unknown status";

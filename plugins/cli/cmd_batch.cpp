@@ -1,5 +1,6 @@
 // sonovox batch BODY [--rig R] (--plan PLAN.jsonl | --random N --seed S) --out DIR [--shard I/N] [--resume]
-//               [--mapping inverse|hull|sphere] [--poses a,b,...] [--lines N --samples M --image W,H]
+//               [--mapping inverse|hull|sphere] [--breath-model organ|bone|none] [--pose P] [--breath PHASE]
+//               [--poses a,b,...] [--lines N --samples M --image W,H]
 // Labelled datasets: per frame the B-mode PNG, the pixel-aligned label PNG and a JSON record (probe pose and
 // parameters, body pose, breath phase, seed), and an index of the shard's frames. Every file appears
 // atomically (engine/core/atomic_file.h); a frame is finished when its record exists, so --resume after a
@@ -25,6 +26,7 @@
 #include "cli_util.h"
 #include "commands.h"
 #include "../../engine/core/atomic_file.h"  // write_bytes_atomically (sonovox_core; not a public header)
+#include "rig_options.h"
 #include "sonovox/gpu/gpu.h"
 #include "sonovox/rig/mapping.h"
 #include "sonovox/rig/posed_body.h"
@@ -40,7 +42,8 @@ namespace fs = std::filesystem;
 
 constexpr const char* kUsage =
     "usage: sonovox batch BODY [--rig R] (--plan PLAN.jsonl | --random N --seed S) --out DIR [--shard I/N] "
-    "[--resume] [--mapping inverse|hull|sphere] [--poses a,b,...] [--lines N --samples M --image W,H]";
+    "[--resume] [--mapping inverse|hull|sphere] [--breath-model organ|bone|none] [--pose P] [--breath PHASE] "
+    "[--poses a,b,...] [--lines N --samples M --image W,H]";
 
 // The shipped poses random plans draw from (assets/poses); --poses overrides.
 constexpr const char* kDefaultPoses = "rest,arms_raised_90,arm_forward,torso_twist_30,knee_bent_60";
@@ -154,11 +157,15 @@ std::string default_id(uint64_t index) {
   return buf;
 }
 
-Result<FrameSpec> parse_plan_line(const std::string& text, uint64_t index, const std::string& where) {
+// `defaults`: the pose and breath phase of a line that names none (--pose, --breath).
+Result<FrameSpec> parse_plan_line(const std::string& text, uint64_t index, const std::string& where,
+                                  const FrameSpec& defaults) {
   json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object()) return fail(ErrorCode::InvalidArgument, where, ": not a JSON object");
   FrameSpec f;
   f.index = index;
+  f.pose = defaults.pose;
+  f.breath_phase = defaults.breath_phase;
   f.probe = probe_preset(ProbeType::Convex);
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& k = it.key();
@@ -207,7 +214,7 @@ Result<FrameSpec> parse_plan_line(const std::string& text, uint64_t index, const
   return f;
 }
 
-Result<std::vector<FrameSpec>> read_plan(const std::string& path) {
+Result<std::vector<FrameSpec>> read_plan(const std::string& path, const FrameSpec& defaults) {
   std::ifstream in(path);
   if (!in) return fail(ErrorCode::NotFound, "--plan ", path, ": cannot open");
   std::vector<FrameSpec> plan;
@@ -217,7 +224,7 @@ Result<std::vector<FrameSpec>> read_plan(const std::string& path) {
   while (std::getline(in, line)) {
     ++line_no;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    auto f = parse_plan_line(line, plan.size(), path + ":" + std::to_string(line_no));
+    auto f = parse_plan_line(line, plan.size(), path + ":" + std::to_string(line_no), defaults);
     if (!f) return f.error();
     if (!ids.insert(f->id).second) return fail(ErrorCode::InvalidArgument, path, ":", line_no, ": duplicate id '", f->id, "'");
     plan.push_back(std::move(*f));
@@ -278,7 +285,8 @@ glm::dvec3 tilt(const glm::dvec3& beam, double max_deg, Rng& rng) {
 // One random frame: region, probe, placement on the skin (checked on the rest body), pose, breath phase.
 Result<FrameSpec> random_frame(const LabelVolume& body, const BodyFrame& b, uint64_t seed, uint64_t index,
                                const std::vector<std::string>& poses, bool posable, const ProbeDesc& overrides,
-                               bool override_lines, bool override_samples, bool override_image) {
+                               bool override_lines, bool override_samples, bool override_image,
+                               const std::optional<double>& fixed_breath) {
   Rng rng{seed * 0xD1B54A32D192ED03ull + index * 0x9E3779B97F4A7C15ull + 1};
   const char* regions[] = {"abdomen", "flank", "chest", "neck", "thigh"};
   const double H = b.height();
@@ -347,6 +355,7 @@ Result<FrameSpec> random_frame(const LabelVolume& body, const BodyFrame& b, uint
     if (posable && !poses.empty()) {
       f.pose = poses[rng.pick(poses.size())];
       f.breath_phase = rng.uniform(0.0, 1.0);
+      if (fixed_breath) f.breath_phase = *fixed_breath;  // drawn all the same: frame i's other draws stay
     }
     if (Status st = validate(f.probe); !st) return st.error();
     return f;
@@ -389,6 +398,7 @@ struct Posing {
   std::shared_ptr<RigPointMapping> gpu_map;
   std::optional<RestMapper> mapper;
   MappingMode mode = MappingMode::Inverse;
+  BreathModel breath_model = BreathModel::OrganMotion;
   std::map<std::string, Pose> poses;
 
   // Sets the scanner's mapping for the frame's pose and breath; identity at rest.
@@ -409,7 +419,7 @@ struct Posing {
       if (!p) return fail(p.error().code, "frame ", f.id, ": ", p.error().message);
       it = poses.emplace(f.pose, std::move(*p)).first;
     }
-    if (Status st = posed->set_pose(it->second, {.phase = f.breath_phase}); !st) return st;
+    if (Status st = posed->set_pose(it->second, {.phase = f.breath_phase, .model = breath_model}); !st) return st;
     auto m = posed->mapper(mode);
     if (!m) return m.error();
     mapper.emplace(std::move(*m));
@@ -460,9 +470,10 @@ Result<std::pair<uint32_t, uint32_t>> parse_shard(const std::string& text) {
 
 int cmd_batch(int argc, char** argv) {
   using namespace batch_internal;
-  auto args = parse_args(argc, argv, 2, {"--resume"},
-                         {"--rig", "--plan", "--random", "--seed", "--out", "--shard", "--mapping", "--poses",
-                          "--lines", "--samples", "--image"});
+  std::vector<std::string> options = {"--plan", "--random", "--seed", "--out", "--shard", "--poses", "--lines",
+                                      "--samples", "--image"};
+  options.insert(options.end(), kRigOptions.begin(), kRigOptions.end());
+  auto args = parse_args(argc, argv, 2, {"--resume"}, options);
   if (!args) return report("batch", args.error());
   const Args& a = *args;
   if (a.positional.size() != 1 || !a.value("--out") || (a.value("--plan") != nullptr) == (a.value("--random") != nullptr)) {
@@ -475,12 +486,15 @@ int cmd_batch(int argc, char** argv) {
     if (!sh) return report("batch", sh.error());
     std::tie(shard, shards) = *sh;
   }
+  auto rig_request = parse_rig_options(a, a.positional[0]);  // the options every body command takes
+  if (!rig_request) return report("batch", rig_request.error());
   Posing posing;
-  if (const std::string* m = a.value("--mapping")) {
-    auto mode = parse_mapping_mode(*m);
-    if (!mode) return report("batch", mode.error());
-    posing.mode = *mode;
-  }
+  posing.mode = rig_request->mapping;
+  posing.breath_model = rig_request->breath.model;
+  FrameSpec defaults;  // a plan line without pose / breath_phase; every random frame with --pose / --breath
+  if (!rig_request->pose.empty()) defaults.pose = rig_request->pose;
+  std::optional<double> fixed_breath;
+  if (a.value("--breath")) fixed_breath = defaults.breath_phase = rig_request->breath.phase;
   ProbeDesc overrides = probe_preset(ProbeType::Convex);
   auto count_opt = [&](const char* name, uint32_t& dst) -> Status {
     if (const std::string* s = a.value(name)) {
@@ -503,7 +517,7 @@ int cmd_batch(int argc, char** argv) {
   std::vector<FrameSpec> plan;
   std::string plan_desc;
   if (const std::string* p = a.value("--plan")) {
-    auto r = read_plan(*p);
+    auto r = read_plan(*p, defaults);
     if (!r) return report("batch", r.error());
     plan = std::move(*r);
     plan_desc = *p;
@@ -511,8 +525,8 @@ int cmd_batch(int argc, char** argv) {
   auto body = load_body(a.positional[0], terminal_progress("loading"));
   end_progress();
   if (!body) return report("batch", body.error());
-  if (const std::string* r = a.value("--rig")) {
-    auto rig = load_rig_spec(*r);
+  if (rig_request->active()) {
+    auto rig = load_rig_spec(rig_request->rig);
     if (!rig) return report("batch", rig.error());
     auto posed = PosedBody::create(*body, std::move(*rig));
     if (!posed) return report("batch", posed.error());
@@ -530,7 +544,10 @@ int cmd_batch(int argc, char** argv) {
     if (*n < 1 || *n > 1e9 || std::floor(*n) != *n) return report("batch", fail(ErrorCode::InvalidArgument, "--random N: a positive integer"));
     if (*seed < 0 || std::floor(*seed) != *seed) return report("batch", fail(ErrorCode::InvalidArgument, "--seed S: a non-negative integer"));
     std::vector<std::string> poses;
-    std::stringstream ss(a.value("--poses") ? *a.value("--poses") : kDefaultPoses);
+    if (a.value("--pose") && a.value("--poses")) {
+      return report("batch", fail(ErrorCode::InvalidArgument, "give --pose P (every frame) or --poses a,b,... (drawn), not both"));
+    }
+    std::stringstream ss(a.value("--pose") ? rig_request->pose : a.value("--poses") ? *a.value("--poses") : kDefaultPoses);
     for (std::string item; std::getline(ss, item, ',');) {
       if (item.empty()) continue;
       if (posing.posed) {
@@ -544,7 +561,7 @@ int cmd_batch(int argc, char** argv) {
     const BodyFrame bf{body->index_to_world(glm::dvec3(box.min) - 0.5), body->index_to_world(glm::dvec3(box.max) + 0.5)};
     for (uint64_t i = shard; i < uint64_t(*n); i += shards) {  // only this shard's frames are drawn
       auto f = random_frame(*body, bf, uint64_t(*seed), i, poses, posing.posed.has_value(), overrides,
-                            a.value("--lines"), a.value("--samples"), a.value("--image"));
+                            a.value("--lines"), a.value("--samples"), a.value("--image"), fixed_breath);
       if (!f) return report("batch", f.error());
       plan.push_back(std::move(*f));
     }
@@ -554,6 +571,19 @@ int cmd_batch(int argc, char** argv) {
   for (const FrameSpec& f : plan) {
     if (f.index % shards == shard) mine.push_back(&f);
   }
+  // A frame that needs a rig fails the run before any frame is written, not when its turn comes.
+  for (const FrameSpec* f : mine) {
+    const double phase = f->breath_phase - std::floor(f->breath_phase);
+    if (!posing.posed && (f->pose != "rest" || phase != 0.0)) {
+      return report("batch", fail(ErrorCode::InvalidArgument, "frame ", f->id, ": pose '", f->pose, "' / breath phase ",
+                                  f->breath_phase, " need a rig (--rig RIG.gltf|phantom|austinman)"));
+    }
+    if (posing.posed && !posing.poses.count(f->pose)) {
+      auto p = load_pose_spec(f->pose);
+      if (!p) return report("batch", fail(p.error().code, "frame ", f->id, ": ", p.error().message));
+      posing.poses.emplace(f->pose, std::move(*p));
+    }
+  }
 
   const fs::path out = *a.value("--out");
   const fs::path frames_dir = out / "frames";
@@ -561,6 +591,26 @@ int cmd_batch(int argc, char** argv) {
   fs::create_directories(frames_dir, ec);
   if (ec) return report("batch", fail(ErrorCode::Io, out.string(), ": cannot create the output folder: ", ec.message()));
   const bool resume = a.has("--resume");
+  if (resume) {
+    // A killed run leaves the temporaries of the frames it was writing ("ID.png.tmp.PID.N"; never read).
+    // This shard owns its frames, so it removes theirs (another shard's, perhaps still running, stay).
+    std::set<std::string> ids;
+    for (const FrameSpec* f : mine) ids.insert(f->id);
+    for (const auto& entry : fs::directory_iterator(frames_dir, ec)) {
+      const std::string name = entry.path().filename().string();
+      const size_t t = name.find(".tmp.");
+      if (t == std::string::npos) continue;
+      std::string id = name.substr(0, t);
+      for (const char* ext : {"_labels.png", ".png", ".json"}) {
+        const std::string e(ext);
+        if (id.size() > e.size() && id.compare(id.size() - e.size(), e.size(), e) == 0) {
+          id.resize(id.size() - e.size());
+          break;
+        }
+      }
+      if (ids.count(id)) fs::remove(entry.path(), ec);
+    }
+  }
 
   auto ctx = gpu::Context::create();
   if (!ctx) return report("batch", ctx.error());
@@ -572,7 +622,7 @@ int cmd_batch(int argc, char** argv) {
   json index_frames = json::array();
   uint64_t rendered = 0, skipped = 0;
   auto write_index = [&](bool complete) -> Status {
-    json idx = {{"body", a.positional[0]}, {"rig", a.value("--rig") ? *a.value("--rig") : ""}, {"plan", plan_desc},
+    json idx = {{"body", a.positional[0]}, {"rig", rig_request->rig}, {"plan", plan_desc},
                 {"shard", {shard, shards}}, {"frames_in_shard", mine.size()}, {"complete", complete},
                 {"rendered_this_run", rendered}, {"skipped_finished", skipped}, {"frames", index_frames}};
     const std::string text = idx.dump(1) + "\n";
@@ -645,7 +695,7 @@ int cmd_batch(int argc, char** argv) {
       fan["angle_deg"] = frame->fan.angle_deg;
     }
     const json record = {
-        {"spec", spec}, {"id", f.id}, {"body", a.positional[0]}, {"rig", a.value("--rig") ? *a.value("--rig") : ""},
+        {"spec", spec}, {"id", f.id}, {"body", a.positional[0]}, {"rig", rig_request->rig},
         {"pose", f.pose}, {"breath_phase", f.breath_phase}, {"seed", f.probe.seed}, {"probe", probe_json(f.probe)},
         {"probe_frame", {{"position_mm", v3(frame->frame.position_mm)}, {"beam", v3(frame->frame.beam)},
                          {"lateral", v3(frame->frame.lateral)}, {"elevation", v3(frame->frame.elevation)}}},

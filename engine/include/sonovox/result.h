@@ -17,6 +17,7 @@ enum class ErrorCode {
   Unsupported,      // the device or file asks for something we do not do
   OutOfMemory,      // an allocation (host or device) failed or would exceed a limit
   DeviceLost,       // the GPU went away
+  Timeout,          // GPU work did not finish within the submit timeout (a setting; the work is waited for)
   Internal,         // a bug: should not happen
 };
 

@@ -11,6 +11,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include "sonovox/gpu/device_ref.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -85,7 +86,7 @@ class Buffer {
   // The last step of create() and import_host(): the device address when asked for, the debug names.
   void finish(const Context& ctx, const BufferDesc& desc);
   struct State {
-    VkDevice device = VK_NULL_HANDLE;
+    DeviceRef device;
     VkBuffer buffer = VK_NULL_HANDLE;
     VkDeviceMemory memory = VK_NULL_HANDLE;
     VkDeviceSize size = 0;

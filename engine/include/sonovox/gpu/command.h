@@ -10,6 +10,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include "sonovox/gpu/device_ref.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -40,7 +41,7 @@ class CommandPool {
 
  private:
   void destroy();
-  VkDevice device_ = VK_NULL_HANDLE;
+  DeviceRef device_;
   VkCommandPool pool_ = VK_NULL_HANDLE;
   Ownership ownership_ = Ownership::Owned;
 };
@@ -61,14 +62,15 @@ class Fence {
   explicit operator bool() const { return fence_ != VK_NULL_HANDLE; }
   VkFence handle() const { return fence_; }
 
-  // Ok once signaled; an Internal error mentioning the timeout when it expires, DeviceLost on loss.
-  Status wait(std::chrono::nanoseconds timeout = std::chrono::seconds(120)) const;
+  // Ok once signaled; a Timeout error naming the setting when it expires (the device is then marked so that
+  // objects are freed only after the work ends), DeviceLost on loss.
+  Status wait(std::chrono::nanoseconds timeout = std::chrono::seconds(600)) const;
   Result<bool> signaled() const;
   Status reset();
 
  private:
   void destroy();
-  VkDevice device_ = VK_NULL_HANDLE;
+  DeviceRef device_;
   VkFence fence_ = VK_NULL_HANDLE;
   Ownership ownership_ = Ownership::Owned;
 };

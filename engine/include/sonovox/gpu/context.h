@@ -1,6 +1,9 @@
 #pragma once
 // Context: a headless Vulkan 1.2 instance + device + one compute queue, created by sonovox or borrowed
-// from a host engine. Every other engine/gpu object is made from a Context and must not outlive it.
+// from a host engine. Every other engine/gpu object is made from a Context and holds a share in it
+// (gpu::DeviceRef, device_ref.h): an owned device is destroyed only after the Context and the last object
+// made on it are gone, whatever order a host destroys them in. On a borrowed device the host must destroy
+// sonovox's objects before its own device (as the C ABI does).
 //
 //   auto ctx = sonovox::gpu::Context::create({.validation = true});
 //   if (!ctx) { report(ctx.error().message); }
@@ -26,6 +29,12 @@ namespace sonovox::gpu {
 
 // True when env SONOVOX_VALIDATION is "1" (or "on"/"true"/"yes"): the default of ContextDesc::validation.
 bool validation_requested_by_env();
+
+// The default of ContextDesc::submit_timeout: 10 minutes, or env SONOVOX_GPU_TIMEOUT (seconds, > 0; e.g.
+// "1800" for a heavy job on a loaded CPU driver, "0.5" to force a timeout in tests). An unparsable value
+// is ignored with the default kept.
+inline constexpr std::chrono::milliseconds kDefaultSubmitTimeout{600'000};
+std::chrono::milliseconds submit_timeout_from_env();
 
 // Optional device features sonovox turns on when the device has them.
 struct DeviceFeatures {
@@ -60,8 +69,9 @@ struct ContextDesc {
   std::string device_filter;
   // Wrap a host's device instead of creating one (then device_filter is ignored).
   std::optional<BorrowedDevice> borrowed;
-  // How long submit_and_wait() waits for the GPU before it reports a timeout.
-  std::chrono::milliseconds submit_timeout{120'000};
+  // How long submit_and_wait() waits for the GPU before it reports a timeout (an error naming the setting;
+  // the timed-out work is waited for before anything it uses is freed, see DeviceRef::settle).
+  std::chrono::milliseconds submit_timeout = submit_timeout_from_env();
 };
 
 struct DeviceLimits {
@@ -116,7 +126,7 @@ class Context {
   Context& operator=(Context&&) noexcept;
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
-  ~Context();  // waits for the device to go idle when owned; never destroys borrowed handles
+  ~Context();  // drops its share; the last share waits for the device to go idle, then destroys what it owns
 
   VkInstance instance() const;
   VkPhysicalDevice physical_device() const;
@@ -163,10 +173,10 @@ class Context {
   struct Impl;  // engine/gpu/context_impl.h
 
  private:
-  explicit Context(std::unique_ptr<Impl> impl);
+  explicit Context(std::shared_ptr<Impl> impl);
   Status submit_and_wait_impl(const std::function<Status(VkCommandBuffer)>& record);
   const Impl& impl() const;
-  std::unique_ptr<Impl> impl_;  // on the heap: the debug messenger keeps a pointer into it
+  std::shared_ptr<Impl> impl_;  // shared with every DeviceRef; on the heap: the messenger points into it
 };
 
 }  // namespace sonovox::gpu

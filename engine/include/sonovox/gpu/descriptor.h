@@ -12,6 +12,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include "sonovox/gpu/device_ref.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -78,7 +79,7 @@ class DescriptorPool {
 
  private:
   void destroy();
-  VkDevice device_ = VK_NULL_HANDLE;
+  DeviceRef device_;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
   Ownership ownership_ = Ownership::Owned;
 };

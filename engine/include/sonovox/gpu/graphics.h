@@ -7,8 +7,8 @@
 //   auto pipe = create_graphics_pipeline(ctx, {.vertex_spirv = kRenderMeshVertSpv, ..., .render_pass = pass->handle()});
 //
 // Every wrapper is a DeviceObject: move-only, destroys its handle unless borrowed (wrap(..., Borrowed)),
-// release() gives the handle up. Like the rest of engine/gpu they hold the VkDevice only: the Context
-// must outlive them. The classic VkRenderPass path is used (no dynamic rendering), so the Vulkan 1.2
+// release() gives the handle up. Like the rest of engine/gpu they hold a DeviceRef (device_ref.h), so the
+// Context's device outlives them whatever the order. The classic VkRenderPass path is used (no dynamic rendering), so the Vulkan 1.2
 // context works on every device without extra features.
 #include <cstdint>
 #include <span>
@@ -18,6 +18,7 @@
 #include <vulkan/vulkan.h>
 
 #include "sonovox/gpu/image.h"
+#include "sonovox/gpu/device_ref.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -66,12 +67,13 @@ class DeviceObject {
  private:
   void destroy() {
     if (ownership_ == Ownership::Owned && device_ != VK_NULL_HANDLE && handle_ != VK_NULL_HANDLE) {
+      device_.settle();
       Destroy(device_, handle_, nullptr);
     }
     device_ = VK_NULL_HANDLE;
     handle_ = VK_NULL_HANDLE;
   }
-  VkDevice device_ = VK_NULL_HANDLE;
+  DeviceRef device_;
   Handle handle_ = VK_NULL_HANDLE;
   Ownership ownership_ = Ownership::Owned;
 };

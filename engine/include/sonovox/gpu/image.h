@@ -10,6 +10,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include "sonovox/gpu/device_ref.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -61,7 +62,7 @@ class Image {
 
  private:
   struct State {
-    VkDevice device = VK_NULL_HANDLE;
+    DeviceRef device;
     VkImage image = VK_NULL_HANDLE;
     VkImageView view = VK_NULL_HANDLE;
     VkDeviceMemory memory = VK_NULL_HANDLE;

@@ -15,6 +15,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include "sonovox/gpu/device_ref.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -43,7 +44,7 @@ class ShaderModule {
 
  private:
   void destroy();
-  VkDevice device_ = VK_NULL_HANDLE;
+  DeviceRef device_;
   VkShaderModule module_ = VK_NULL_HANDLE;
   Ownership ownership_ = Ownership::Owned;
 };
@@ -99,7 +100,7 @@ class ComputePipeline {
 
  private:
   struct State {
-    VkDevice device = VK_NULL_HANDLE;
+    DeviceRef device;
     VkPipeline pipeline = VK_NULL_HANDLE;
     VkPipelineLayout layout = VK_NULL_HANDLE;
     VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;

@@ -16,6 +16,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include "sonovox/gpu/device_ref.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -63,7 +64,7 @@ class TimestampPool {
 
  private:
   void destroy();
-  VkDevice device_ = VK_NULL_HANDLE;
+  DeviceRef device_;
   VkQueryPool pool_ = VK_NULL_HANDLE;
   uint32_t max_scopes_ = 0;
   double period_ns_ = 1.0;

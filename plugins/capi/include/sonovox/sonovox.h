@@ -75,6 +75,8 @@ typedef enum svx_status {
   SVX_ERROR_DEVICE_LOST = 6,      /* the GPU went away; destroy the context */
   SVX_ERROR_BUFFER_TOO_SMALL = 7, /* a caller buffer is smaller than the result; the message says the size */
   SVX_ERROR_INTERNAL = 8,         /* a bug in sonovox: please report the message */
+  SVX_ERROR_TIMEOUT = 9,          /* GPU work outlasted the context's submit timeout (env SONOVOX_GPU_TIMEOUT,
+                                     seconds); the work was waited for, the context stays usable */
   SVX_STATUS_MAX_ENUM = 0x7FFFFFFF
 } svx_status;
 
