@@ -25,7 +25,7 @@ int exit_status(ErrorCode code) {
     case ErrorCode::Unsupported: return 5;
     case ErrorCode::OutOfMemory: return 6;
     case ErrorCode::DeviceLost: return 7;
-    case ErrorCode::Timeout: return 8;
+    case ErrorCode::Timeout: return 9;
     case ErrorCode::Internal: return 70;
   }
   return 1;

@@ -23,12 +23,20 @@ SVX_API svx_status svx_body_load(svx_context* ctx, const char* spec, svx_body** 
     body->ctx = ctx;
     body->volume = std::move(volume).value();
     *out_body = body.release();
+    ++ctx->live_handles;
     return SVX_OK;
   });
 }
 
 SVX_API svx_status svx_body_destroy(svx_body* body) {
   return ci::guard(body ? body->ctx : nullptr, "svx_body_destroy", [&]() -> svx_status {
+    if (body == nullptr) return SVX_OK;
+    if (int n = body->users.load(); n > 0) {
+      return ci::set_error(body->ctx, SVX_ERROR_INVALID_ARGUMENT,
+                           "svx_body_destroy: " + std::to_string(n) + " simulator(s) made with this body still live; "
+                           "svx_simulator_destroy them first (nothing was destroyed)");
+    }
+    --body->ctx->live_handles;
     delete body;
     return SVX_OK;
   });

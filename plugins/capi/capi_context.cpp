@@ -138,6 +138,12 @@ SVX_API svx_status svx_context_create(const svx_context_desc* desc_in, svx_conte
 
 SVX_API svx_status svx_context_destroy(svx_context* ctx) {
   return ci::guard(nullptr, "svx_context_destroy", [&]() -> svx_status {
+    if (ctx == nullptr) return SVX_OK;
+    if (int n = ctx->live_handles.load(); n > 0) {
+      return ci::set_error(ctx, SVX_ERROR_INVALID_ARGUMENT,
+                           "svx_context_destroy: " + std::to_string(n) + " body/rig/simulator handle(s) made from this "
+                           "context still live; destroy them first (nothing was destroyed)");
+    }
     delete ctx;
     return SVX_OK;
   });

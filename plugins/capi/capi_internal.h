@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <atomic>
 #include <memory>
 #include <new>
 #include <optional>
@@ -21,19 +22,25 @@
 #include "sonovox/volume/slice.h"
 #include "sonovox/volume/label_volume.h"
 
+// Handles count who still uses them: svx_context_destroy refuses while a body, rig or simulator made from
+// the context lives, and svx_body_destroy / svx_rig_destroy while a simulator uses them (an error naming
+// what to destroy first, instead of freeing memory and GPU objects something still points to).
 struct svx_context {
   std::unique_ptr<sonovox::gpu::Context> gpu;  // on the heap: scanners keep a pointer to it
   std::string last_error;
+  std::atomic<int> live_handles{0};  // bodies, rigs and simulators made from it, not yet destroyed
 };
 
 struct svx_body {
   svx_context* ctx = nullptr;
   sonovox::LabelVolume volume;
+  std::atomic<int> users{0};  // simulators made with it
 };
 
 struct svx_rig {
   svx_context* ctx = nullptr;
   sonovox::Rig rig;
+  std::atomic<int> users{0};  // simulators made with it
 };
 
 struct svx_simulator {

@@ -167,6 +167,7 @@ SVX_API svx_status svx_rig_load(svx_context* ctx, const char* path, svx_rig** ou
     h->ctx = ctx;
     h->rig = std::move(rig).value();
     *out_rig = h.release();
+    ++ctx->live_handles;
     return SVX_OK;
 #else
     return ci::set_error(ctx, SVX_ERROR_UNSUPPORTED,
@@ -177,6 +178,13 @@ SVX_API svx_status svx_rig_load(svx_context* ctx, const char* path, svx_rig** ou
 
 SVX_API svx_status svx_rig_destroy(svx_rig* rig) {
   return ci::guard(rig ? rig->ctx : nullptr, "svx_rig_destroy", [&]() -> svx_status {
+    if (rig == nullptr) return SVX_OK;
+    if (int n = rig->users.load(); n > 0) {
+      return ci::set_error(rig->ctx, SVX_ERROR_INVALID_ARGUMENT,
+                           "svx_rig_destroy: " + std::to_string(n) + " simulator(s) made with this rig still live; "
+                           "svx_simulator_destroy them first (nothing was destroyed)");
+    }
+    --rig->ctx->live_handles;
     delete rig;
     return SVX_OK;
   });

@@ -355,12 +355,19 @@ SVX_API svx_status svx_simulator_create(svx_context* ctx, const svx_simulator_de
     sim->mapping = d.mapping;
     sim->scanner.emplace(std::move(scanner).value());
     *out_sim = sim.release();
+    ++ctx->live_handles;
+    if (d.body != nullptr) ++d.body->users;
+    if (d.rig != nullptr) ++d.rig->users;
     return SVX_OK;
   });
 }
 
 SVX_API svx_status svx_simulator_destroy(svx_simulator* sim) {
   return ci::guard(sim ? sim->ctx : nullptr, "svx_simulator_destroy", [&]() -> svx_status {
+    if (sim == nullptr) return SVX_OK;
+    --sim->ctx->live_handles;
+    if (sim->body != nullptr) --sim->body->users;
+    if (sim->rig != nullptr) --sim->rig->users;
     delete sim;
     return SVX_OK;
   });

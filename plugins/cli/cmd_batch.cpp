@@ -620,11 +620,16 @@ int cmd_batch(int argc, char** argv) {
   const std::string index_name = shards == 1 ? "index.json"
                                              : "index-" + std::to_string(shard) + "-of-" + std::to_string(shards) + ".json";
   json index_frames = json::array();
+  const auto t_loop = std::chrono::steady_clock::now();  // the frame loop (render_seconds in the index)
+  double first_frame_s = -1.0;  // until the first frame rendered this run was scanned (pipelines' first use)
   uint64_t rendered = 0, skipped = 0;
   auto write_index = [&](bool complete) -> Status {
     json idx = {{"body", a.positional[0]}, {"rig", rig_request->rig}, {"plan", plan_desc},
                 {"shard", {shard, shards}}, {"frames_in_shard", mine.size()}, {"complete", complete},
-                {"rendered_this_run", rendered}, {"skipped_finished", skipped}, {"frames", index_frames}};
+                {"rendered_this_run", rendered}, {"skipped_finished", skipped},
+                {"render_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t_loop).count()},
+                {"first_frame_seconds", first_frame_s},
+                {"frames", index_frames}};
     const std::string text = idx.dump(1) + "\n";
     return write_bytes_atomically((out / index_name).string(), text.data(), text.size());
   };
@@ -674,14 +679,21 @@ int cmd_batch(int argc, char** argv) {
       progress.update(k + 1, rendered);
       continue;
     }
+    const auto t_pose = std::chrono::steady_clock::now();
     if (Status st = posing.apply(*ctx, *scanner, f); !st) return report("batch", st.error());
+    const auto t_snap = std::chrono::steady_clock::now();
     ProbePlacement at = f.at;
     if (f.snap) {
       auto s = posing.snap(*body, at);
       if (!s) return report("batch", fail(s.error().code, "frame ", f.id, ": ", s.error().message));
       at = *s;
     }
+    const auto t_scan = std::chrono::steady_clock::now();
     auto frame = scanner->scan(f.probe, at, {.read_envelope = false});
+    const auto t_done = std::chrono::steady_clock::now();
+    auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+    const json host_ms = {{"pose", ms(t_pose, t_snap)}, {"snap", ms(t_snap, t_scan)}, {"scan", ms(t_scan, t_done)}};
+    if (first_frame_s < 0) first_frame_s = std::chrono::duration<double>(t_done - t_loop).count();
     if (!frame) return report("batch", fail(frame.error().code, "frame ", f.id, ": ", frame.error().message));
     json gpu_ms = json::object();
     for (const StageTime& s : frame->stages) gpu_ms[s.stage] = s.gpu_ms;
@@ -699,7 +711,7 @@ int cmd_batch(int argc, char** argv) {
         {"pose", f.pose}, {"breath_phase", f.breath_phase}, {"seed", f.probe.seed}, {"probe", probe_json(f.probe)},
         {"probe_frame", {{"position_mm", v3(frame->frame.position_mm)}, {"beam", v3(frame->frame.beam)},
                          {"lateral", v3(frame->frame.lateral)}, {"elevation", v3(frame->frame.elevation)}}},
-        {"mapping", scanner->mapping().name()}, {"fan", fan}, {"gpu_ms", gpu_ms},
+        {"mapping", scanner->mapping().name()}, {"fan", fan}, {"gpu_ms", gpu_ms}, {"host_ms", host_ms},
         {"files", {{"image", f.id + ".png"}, {"labels", f.id + "_labels.png"}}}};
     std::string text = record.dump(1) + "\n";
     if (Status st = settle(); !st) return report("batch", st.error());

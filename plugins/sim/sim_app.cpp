@@ -201,6 +201,18 @@ int run_sim(const SimOptions& o) {
     ii.ImageCount = uint32_t(swapchain.images.size());
     ii.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
     ImGui_ImplVulkan_Init(&ii, ui_pass->handle());
+    gpu::Buffer shot_buffer;  // screenshots' readback (declared before the teardown below)
+    // On every way out of this block, error returns included: the device finishes the frame in flight
+    // before any object it uses is destroyed, and ImGui's Vulkan objects go before the window's device.
+    struct Teardown {
+      VkDevice device;
+      ~Teardown() {
+        vkDeviceWaitIdle(device);
+        ImGui_ImplVulkan_Shutdown();
+        ImGui_ImplGlfw_Shutdown();
+        ImGui::DestroyContext();
+      }
+    } teardown{w.device};
     if (Status s = ctx.submit_and_wait([](VkCommandBuffer c) { ImGui_ImplVulkan_CreateFontsTexture(c); }); !s) {
       return report(s.error());
     }
@@ -226,7 +238,6 @@ int run_sim(const SimOptions& o) {
     auto last_tick = std::chrono::steady_clock::now();
     bool dragging_probe = false;
     std::vector<StageTime> last_stages;
-    gpu::Buffer shot_buffer;
     Input in;
     size_t next_event = 0;
     bool quit = false;
@@ -599,10 +610,7 @@ int run_sim(const SimOptions& o) {
                 << ctx.validation_report() << "\n";
       rc = 8;
     }
-    ImGui_ImplVulkan_Shutdown();
-    ImGui_ImplGlfw_Shutdown();
-    ImGui::DestroyContext();
-  }
+  }  // teardown: wait for the device, ImGui's objects, then every GPU object of the block
   return rc;
 }
 

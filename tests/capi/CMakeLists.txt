@@ -6,7 +6,7 @@ if(NOT TARGET libsonovox)
 endif()
 set(_capi_c_flags -std=c99 -pedantic -Werror -Wall -Wextra -Wno-unused-function)
 
-foreach(t test_capi_host test_capi_bad_args test_capi_vulkan_host)
+foreach(t test_capi_host test_capi_bad_args test_capi_vulkan_host test_capi_rig)
   add_executable(${t} ${t}.c)
   set_source_files_properties(${t}.c PROPERTIES LANGUAGE C)
   target_compile_options(${t} PRIVATE ${_capi_c_flags})
@@ -18,10 +18,12 @@ add_executable(test_capi_cpp test_capi_cpp.cpp)
 target_link_libraries(test_capi_cpp PRIVATE libsonovox sonovox_ultrasound sonovox_volume)
 
 add_test(NAME "capi: C host scans the phantom end to end" COMMAND test_capi_host)
+add_test(NAME "capi: C host with a rig (pose by name, breath, wrong destroy order refused)" COMMAND test_capi_rig)
 add_test(NAME "capi: bad arguments return statuses and messages" COMMAND test_capi_bad_args)
 add_test(NAME "capi: host-owned Vulkan device and VkImage" COMMAND test_capi_vulkan_host)
 add_test(NAME "capi: C ABI matches the C++ Scanner bit for bit" COMMAND test_capi_cpp)
 set_tests_properties("capi: C host scans the phantom end to end" "capi: bad arguments return statuses and messages"
+  "capi: C host with a rig (pose by name, breath, wrong destroy order refused)"
   "capi: host-owned Vulkan device and VkImage" "capi: C ABI matches the C++ Scanner bit for bit"
   PROPERTIES LABELS "capi;gpu" TIMEOUT 600 ENVIRONMENT "SONOVOX_VALIDATION=1")
 
@@ -36,7 +38,7 @@ add_test(NAME "capi: libsonovox.so exports only svx_ symbols"
 set_tests_properties("capi: header compiles as C99 -pedantic" "capi: header compiles as C++11 and C++20 -pedantic"
   "capi: libsonovox.so exports only svx_ symbols" PROPERTIES LABELS "capi")
 
-add_custom_target(capi_tests DEPENDS test_capi_host test_capi_bad_args test_capi_vulkan_host test_capi_cpp)
+add_custom_target(capi_tests DEPENDS test_capi_rig test_capi_host test_capi_bad_args test_capi_vulkan_host test_capi_cpp)
 
 # `sonovox batch` (plugins/cli/cmd_batch.cpp, built when the rig library is): plan runs, resume after a kill,
 # shards. Debian's python3 + pytest, standard library only.

@@ -214,7 +214,7 @@ def test_timeout_is_a_clean_error_not_a_crash(tmp_path):
     out, labels = tmp_path / "us.png", tmp_path / "labels.png"
     p = sonovox("scan", "phantom", "--rig", "phantom", "--pose", "arms_raised_90", "--breath", "0.5", *LIVER_VIEW,
                 "--out", out, "--labels", labels, env={"SONOVOX_GPU_TIMEOUT": "0.001"}, check=False)
-    assert p.returncode == 8, (p.returncode, p.stderr)
+    assert p.returncode == 9, (p.returncode, p.stderr)
     assert "did not finish within" in p.stderr and "SONOVOX_GPU_TIMEOUT" in p.stderr
     assert not out.exists() and not labels.exists() and not leftovers(tmp_path)
     # The same job with the default timeout succeeds: the error was the setting, not the job.
@@ -227,7 +227,7 @@ def test_timeout_in_batch_leaves_no_half_frame(tmp_path):
     out = tmp_path / "out"
     p = sonovox("batch", "phantom", "--rig", "phantom", "--random", "2", "--seed", "1", "--out", out, *SMALL,
                 env={"SONOVOX_GPU_TIMEOUT": "0.001"}, check=False)
-    assert p.returncode == 8 and "did not finish within" in p.stderr, (p.returncode, p.stderr)
+    assert p.returncode == 9 and "did not finish within" in p.stderr, (p.returncode, p.stderr)
     assert not list((out / "frames").glob("*.json")) and not leftovers(out)
 
 

@@ -13,6 +13,7 @@ add_executable(test_gpu
   test_borrowed.cpp
   test_buffer.cpp
   test_context.cpp
+  test_device_ref.cpp
   test_dispatch.cpp
   test_image.cpp
   test_internal.cpp)

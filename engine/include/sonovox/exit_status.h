@@ -4,7 +4,7 @@
 
 namespace sonovox {
 
-// 2 invalid argument, 3 not found, 4 I/O, 5 unsupported, 6 out of memory, 7 device lost, 8 timeout, 70 internal.
+// 2 invalid argument, 3 not found, 4 I/O, 5 unsupported, 6 out of memory, 7 device lost, 9 timeout, 70 internal (the simulator exits 8 on validation messages).
 int exit_status(ErrorCode code);
 
 }  // namespace sonovox

@@ -3,7 +3,8 @@
  * Conventions
  *  - Opaque handles (svx_context, svx_body, svx_rig, svx_simulator) made by *_create / *_load and freed by
  *    *_destroy (a NULL handle is accepted by *_destroy and does nothing). Destroy every handle made from a
- *    context before the context.
+ *    context before the context, and a simulator before its body and rig: a *_destroy that would break that
+ *    order returns SVX_ERROR_INVALID_ARGUMENT naming what is still live and destroys nothing.
  *  - Every call returns an svx_status. On failure, svx_last_error(ctx) holds a message naming what was
  *    expected, what was found and where; calls that cannot name a context (a NULL handle, svx_context_create,
  *    svx_probe_preset) leave it in svx_last_error(NULL), the calling thread's own slot. Errors are recorded
