@@ -42,16 +42,19 @@ vec3 trilinear(vec4 c[8], vec3 t) {
   return mix(a, b, t.z);
 }
 
-// Cells pass, before any exact inversion: the cell's flag, or `need` = true with `pm` the middle point
-// whose exact inversion decides between kRigCellAir and kRigCellExact.
-uint classify(uint c, out vec3 pm, out bool need) {
-  need = false;
+// Cells pass: the cell's flag, or the one mapping of a point that decides it (need): kCellInvert, the exact
+// inversion of the middle point pm (kRigCellAir or kRigCellExact), or kCellForward, the forward map of the
+// rest point q interpolated at the middle point (kRigCellInside or kRigCellExact).
+const uint kCellInvert = 1u, kCellForward = 2u;
+uint classify(uint c, out vec3 pm, out vec3 q, out uint need) {
+  need = 0u;
+  q = vec3(0.0);
   uvec3 cell = unflatten(c, cell_dims());
   vec4 corner[8];
   vec3 cp[8];
   int owner = int(nodes[node_index(cell)].w) - 1;
   bool all_out = true, same = true;
-  for (uint k = 0u; k < 8u; ++k) {
+  [[dont_unroll]] for (uint k = 0u; k < 8u; ++k) {  // one copy of the loads (see rig_map_common.glsl)
     uvec3 a = corner_node(cell, k);
     corner[k] = nodes[node_index(a)];
     cp[k] = points[point_index(node_point(a))].xyz;
@@ -62,7 +65,7 @@ uint classify(uint c, out vec3 pm, out bool need) {
   uvec3 mid = (node_point(cell) + node_point(min(cell + 1u, pc.nodes.xyz - 1u))) / 2u;
   pm = points[point_index(mid)].xyz;
   if (all_out) {
-    need = true;
+    need = kCellInvert;
     return kRigCellAir;
   }
   if (!same || owner < 0) return kRigCellExact;
@@ -74,14 +77,13 @@ uint classify(uint c, out vec3 pm, out bool need) {
       if (length(corner[k].xyz - corner[j].xyz) > 2.0 * length(cp[k] - cp[j]) + voxel) return kRigCellExact;
     }
   }
-  vec3 q = trilinear(corner, cell_t(cell, mid));
-  int o;
-  float res = length(forward(q, o) - pm);
-  return (o >= 0 && res <= 0.5 * P.accept.x) ? kRigCellInside : kRigCellExact;
+  q = trilinear(corner, cell_t(cell, mid));
+  need = kCellForward;
+  return kRigCellExact;
 }
 
-// One element of a pass; every pass funnels its exact inversions through the single map_inverse call
-// below (lavapipe inlines every call site, and the inversion is most of the shader's code).
+// One element of a pass; every pass funnels its exact inversions and forward maps through the single
+// rig_map_point call below (lavapipe inlines every call site, and the inversion is most of the shader's code).
 void main() {
   uint e = pc.dispatch.base + gl_GlobalInvocationID.x;
   if (e >= pc.dispatch.count) return;
@@ -103,30 +105,40 @@ void main() {
   for (; i < last; ++i) {
     vec3 p;
     vec4 r = vec4(0.0);
-    bool need = true;
+    bool need = true, forward_only = false;
+    vec3 pm = vec3(0.0);
+    uint cell_need = 0u;
     if (pass == kRigGridPassNodes) {
       p = points[point_index(node_point(unflatten(e, pc.nodes.xyz)))].xyz;
     } else if (pass == kRigGridPassCells) {
-      flag = classify(e, p, need);
+      vec3 q;
+      flag = classify(e, pm, q, cell_need);
+      need = cell_need != 0u;
+      forward_only = cell_need == kCellForward;
+      p = forward_only ? q : pm;
     } else {
       uvec3 cell = min(uvec3((vec3(x) + 0.5) * inv_stride), cdims - 1u);
       uint c = cell.x + cdims.x * (cell.y + cdims.y * cell.z);
       if (c != loaded) {
         loaded = c;
         flag = cells[c];
-        for (uint k = 0u; k < 8u; ++k) corner[k] = nodes[node_index(corner_node(cell, k))];
+        [[dont_unroll]] for (uint k = 0u; k < 8u; ++k) corner[k] = nodes[node_index(corner_node(cell, k))];
         if (hint < 0) hint = int(corner[0].w) - 1;
       }
       need = flag == kRigCellExact;
       if (flag == kRigCellInside) r = vec4(trilinear(corner, cell_t(cell, x)), 1.0);
       if (need) p = points[i].xyz;
     }
-    if (need) r = map_inverse(p, hint);
+    int o = -1;  // the owner at r (at p's forward map: at p)
+    if (need) r = rig_map_point(p, forward_only, hint, o);
     if (pass == kRigGridPassNodes) {
-      int o = r.w > 0.0 ? owner_at(r.xyz) : -1;
       nodes[e] = vec4(r.xyz, float(o + 1));
     } else if (pass == kRigGridPassCells) {
-      cells[e] = need ? (r.w > 0.0 ? kRigCellExact : kRigCellAir) : flag;
+      if (cell_need == kCellInvert) flag = r.w > 0.0 ? kRigCellExact : kRigCellAir;
+      // the forward map of the interpolated rest point within half the accepted residual
+      if (cell_need == kCellForward)
+        flag = (o >= 0 && length(r.xyz - pm) <= 0.5 * P.accept.x) ? kRigCellInside : kRigCellExact;
+      cells[e] = flag;
     } else {
       points[i] = r.w == 0.0 ? vec4(vec3(kRigMapOutside), 0.0) : r;
       if (++x.x == pc.dims.x) {

@@ -23,6 +23,7 @@
 // sonovox_shared.h must be included first.
 #ifndef SVX_RIG_WEIGHTS_GLSL
 #define SVX_RIG_WEIGHTS_GLSL
+#extension GL_EXT_control_flow_attributes : enable
 
 #ifndef SVX_RIG_JOINTS_DECLARED
 #ifndef SVX_RIG_JOINT_BINDING
@@ -71,20 +72,26 @@ void svx_rig_weights(uint owner_joint, vec3 p_mm, out uvec4 joints, out vec4 wei
   cw[0] = 0.0;
   cj[1] = info.x;
   cw[1] = 0.0;
-  if (info.x != kRigNoJoint) {
-    vec2 sf = svx_rig_zone(owner_joint, p_mm);
-    cw[1] = (1.0 - sf.x) * sf.y;
-  }
-  float others = cw[1];
   for (uint c = 0u; c < 4u; ++c) {
     cj[2u + c] = kids[c];
     cw[2u + c] = 0.0;
-    if (c < info.y) {
-      vec2 sf = svx_rig_zone(kids[c], p_mm);
-      cw[2u + c] = sf.x * sf.y;
-    }
-    others += cw[2u + c];
   }
+  // The zones (the owner's own, for the parent's share, then the children's): one svx_rig_zone per pass of
+  // a loop that is not unrolled (one copy of its joint loads: llvmpipe compiles each per-lane buffer load
+  // into a branch per lane and component), its result stored to the slot by constant indices.
+  [[dont_unroll]] for (uint z = 0u; z < 5u; ++z) {
+    bool used = z == 0u ? info.x != kRigNoJoint : z - 1u < info.y;
+    if (!used) continue;
+    vec2 sf = svx_rig_zone(z == 0u ? owner_joint : kids[max(z, 1u) - 1u], p_mm);
+    float v = (z == 0u ? 1.0 - sf.x : sf.x) * sf.y;
+    if (z == 0u) cw[1] = v;
+    else if (z == 1u) cw[2] = v;
+    else if (z == 2u) cw[3] = v;
+    else if (z == 3u) cw[4] = v;
+    else cw[5] = v;
+  }
+  float others = cw[1];
+  for (uint c = 0u; c < 4u; ++c) others += cw[2u + c];
   if (others > 1.0) {
     for (uint i = 1u; i < 6u; ++i) cw[i] /= others;
     cw[0] = 0.0;

@@ -9,7 +9,16 @@ find_program(SONOVOX_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT SONOVOX_PYTHON3)
   find_program(SONOVOX_PYTHON3 NAMES python3 REQUIRED)
 endif()
-add_test(NAME "cli: posed host paths and submit timeouts (pytest)"
-  COMMAND ${SONOVOX_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_posed_hosts.py)
-set_tests_properties("cli: posed host paths and submit timeouts (pytest)" PROPERTIES
-  LABELS "cli;gpu;rig" TIMEOUT 1500 ENVIRONMENT "SONOVOX_CLI=$<TARGET_FILE:sonovox>;SONOVOX_VALIDATION=1")
+foreach(part batch scan_render_pose timeout)
+  if(part STREQUAL "batch")
+    set(_k "batch and not timeout")
+  elseif(part STREQUAL "timeout")
+    set(_k "timeout")
+  else()
+    set(_k "not batch and not timeout")
+  endif()
+  add_test(NAME "cli: posed host paths (${part}; pytest)"
+    COMMAND ${SONOVOX_PYTHON3} -m pytest -q -p no:cacheprovider -k "${_k}" ${CMAKE_CURRENT_SOURCE_DIR}/test_posed_hosts.py)
+  set_tests_properties("cli: posed host paths (${part}; pytest)" PROPERTIES
+    LABELS "cli;gpu;rig" TIMEOUT 1500 ENVIRONMENT "SONOVOX_CLI=$<TARGET_FILE:sonovox>;SONOVOX_VALIDATION=1")
+endforeach()

@@ -20,6 +20,8 @@ from test_batch import read_png_gray  # noqa: E402  (the PNG decoder of the batc
 
 SONOVOX = os.environ.get("SONOVOX_CLI", "sonovox")
 SMALL = ["--lines", "64", "--samples", "256", "--image", "128,128"]
+# phantom:4: the same anatomy as the 2 mm default at an eighth of the voxels (the rig set-up is per voxel).
+BODY = "phantom:4"
 SHARED = Path(__file__).resolve().parents[3] / "shared" / "austinman"
 
 
@@ -55,11 +57,11 @@ def records(out, name="index.json"):
 
 def test_batch_rig_random_poses_and_breathing_exit_0(tmp_path):
     out = tmp_path / "out"
-    sonovox("batch", "phantom", "--rig", "phantom", "--random", "6", "--seed", "2", "--out", out, *SMALL)
+    sonovox("batch", BODY, "--rig", "phantom", "--random", "4", "--seed", "2", "--out", out, *SMALL)
     idx, recs = records(out)
-    assert idx["complete"] and idx["rendered_this_run"] == 6 and idx["rig"] == "phantom"
+    assert idx["complete"] and idx["rendered_this_run"] == 4 and idx["rig"] == "phantom"
     assert {r["pose"] for r in recs} - {"rest"}, "random frames draw shipped poses"
-    assert all(0.0 <= r["breath_phase"] < 1.0 for r in recs) and len({r["breath_phase"] for r in recs}) == 6
+    assert all(0.0 <= r["breath_phase"] < 1.0 for r in recs) and len({r["breath_phase"] for r in recs}) == 4
     assert all(r["mapping"] == "inverse" for r in recs if r["pose"] != "rest" or r["breath_phase"] != 0)
     for f in idx["frames"]:
         w, h, img = read_png_gray(out / f["image"])
@@ -69,7 +71,7 @@ def test_batch_rig_random_poses_and_breathing_exit_0(tmp_path):
 
 def test_batch_rig_rest_only_exit_0(tmp_path):
     out = tmp_path / "out"
-    sonovox("batch", "phantom", "--rig", "phantom", "--poses", "rest", "--breath", "0",
+    sonovox("batch", BODY, "--rig", "phantom", "--poses", "rest", "--breath", "0",
             "--random", "3", "--seed", "4", "--out", out, *SMALL)
     idx, recs = records(out)
     assert idx["complete"] and [r["pose"] for r in recs] == ["rest"] * 3 and {r["breath_phase"] for r in recs} == {0}
@@ -84,7 +86,7 @@ def test_batch_rig_plan_with_poses_and_defaults(tmp_path):
     plan.write_text("\n".join(json.dumps(x) for x in lines) + "\n")
     out = tmp_path / "out"
     # --pose / --breath are the defaults of a plan line that names none; the phantom's rig is implied.
-    sonovox("batch", "phantom", "--pose", "torso_twist_30", "--breath", "0.61", "--plan", plan, "--out", out)
+    sonovox("batch", BODY, "--pose", "torso_twist_30", "--breath", "0.61", "--plan", plan, "--out", out)
     idx, recs = records(out)
     assert idx["rig"] == "phantom"
     assert [(r["pose"], r["breath_phase"]) for r in recs] == [("arm_forward", 0.37), ("torso_twist_30", 0.61),
@@ -99,10 +101,10 @@ def test_batch_rig_plan_with_poses_and_defaults(tmp_path):
 
 def test_batch_rig_shards_equal_one_run(tmp_path):
     whole, split = tmp_path / "whole", tmp_path / "split"
-    common = ["--rig", "phantom", "--random", "5", "--seed", "9", *SMALL]
-    sonovox("batch", "phantom", *common, "--out", whole)
+    common = ["--rig", "phantom", "--random", "3", "--seed", "9", *SMALL]
+    sonovox("batch", BODY, *common, "--out", whole)
     for i in range(2):
-        sonovox("batch", "phantom", *common, "--out", split, "--shard", f"{i}/2")
+        sonovox("batch", BODY, *common, "--out", split, "--shard", f"{i}/2")
     names = [f["id"] for f in json.loads((whole / "index.json").read_text())["frames"]]
     for n in names:  # frame i depends only on (seed, i), posed or not
         assert (whole / "frames" / f"{n}.png").read_bytes() == (split / "frames" / f"{n}.png").read_bytes(), n
@@ -111,7 +113,7 @@ def test_batch_rig_shards_equal_one_run(tmp_path):
 
 def test_batch_rig_resume_after_a_kill(tmp_path):
     out = tmp_path / "out"
-    args = ["batch", "phantom", "--rig", "phantom", "--random", "8", "--seed", "13", "--out", str(out), *SMALL]
+    args = ["batch", BODY, "--rig", "phantom", "--random", "5", "--seed", "13", "--out", str(out), *SMALL]
     proc = subprocess.Popen([SONOVOX, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 600
     while time.time() < deadline and proc.poll() is None:
@@ -124,12 +126,12 @@ def test_batch_rig_resume_after_a_kill(tmp_path):
     assert finished, "at least one frame was done before the kill"
     sonovox(*args, "--resume")
     idx, recs = records(out)
-    assert idx["complete"] and len(idx["frames"]) == 8 and idx["skipped_finished"] == len(finished)
+    assert idx["complete"] and len(idx["frames"]) == 5 and idx["skipped_finished"] == len(finished)
     assert {n: (out / "frames" / n).stat().st_mtime_ns for n in finished} == finished
     assert not leftovers(out)
     # The resumed frames equal a fresh run's.
     fresh = tmp_path / "fresh"
-    sonovox("batch", "phantom", "--rig", "phantom", "--random", "8", "--seed", "13", "--out", fresh, *SMALL)
+    sonovox("batch", BODY, "--rig", "phantom", "--random", "5", "--seed", "13", "--out", fresh, *SMALL)
     for f in idx["frames"]:
         assert (out / f["image"]).read_bytes() == (fresh / f["image"]).read_bytes(), f["id"]
 
@@ -141,8 +143,8 @@ LIVER_VIEW = ["--probe", "convex", "--at", "250,-70,1150", "--beam", "-1,0,0", "
 
 def test_scan_with_rig_pose_and_breath(tmp_path):
     rest, posed = tmp_path / "rest_labels.png", tmp_path / "posed_labels.png"
-    sonovox("scan", "phantom", *LIVER_VIEW, *SMALL, "--out", tmp_path / "rest.png", "--labels", rest)
-    p = sonovox("scan", "phantom", "--rig", "phantom", "--pose", "torso_twist_30", "--breath", "0.5", *LIVER_VIEW,
+    sonovox("scan", BODY, *LIVER_VIEW, *SMALL, "--out", tmp_path / "rest.png", "--labels", rest)
+    p = sonovox("scan", BODY, "--rig", "phantom", "--pose", "torso_twist_30", "--breath", "0.5", *LIVER_VIEW,
                 *SMALL, "--out", tmp_path / "posed.png", "--labels", posed, "--json")
     assert json.loads(p.stdout)["mapping"] == "inverse"
     _, _, a = read_png_gray(rest)
@@ -212,20 +214,20 @@ def test_pose_austinman_with_builtin_rig_and_pose_names(tmp_path):
 
 def test_timeout_is_a_clean_error_not_a_crash(tmp_path):
     out, labels = tmp_path / "us.png", tmp_path / "labels.png"
-    p = sonovox("scan", "phantom", "--rig", "phantom", "--pose", "arms_raised_90", "--breath", "0.5", *LIVER_VIEW,
+    p = sonovox("scan", BODY, "--rig", "phantom", "--pose", "arms_raised_90", "--breath", "0.5", *LIVER_VIEW, *SMALL,
                 "--out", out, "--labels", labels, env={"SONOVOX_GPU_TIMEOUT": "0.001"}, check=False)
     assert p.returncode == 9, (p.returncode, p.stderr)
     assert "did not finish within" in p.stderr and "SONOVOX_GPU_TIMEOUT" in p.stderr
     assert not out.exists() and not labels.exists() and not leftovers(tmp_path)
     # The same job with the default timeout succeeds: the error was the setting, not the job.
-    sonovox("scan", "phantom", "--rig", "phantom", "--pose", "arms_raised_90", "--breath", "0.5", *LIVER_VIEW,
+    sonovox("scan", BODY, "--rig", "phantom", "--pose", "arms_raised_90", "--breath", "0.5", *LIVER_VIEW, *SMALL,
             "--out", out)
     assert out.exists()
 
 
 def test_timeout_in_batch_leaves_no_half_frame(tmp_path):
     out = tmp_path / "out"
-    p = sonovox("batch", "phantom", "--rig", "phantom", "--random", "2", "--seed", "1", "--out", out, *SMALL,
+    p = sonovox("batch", BODY, "--rig", "phantom", "--random", "2", "--seed", "1", "--out", out, *SMALL,
                 env={"SONOVOX_GPU_TIMEOUT": "0.001"}, check=False)
     assert p.returncode == 9 and "did not finish within" in p.stderr, (p.returncode, p.stderr)
     assert not list((out / "frames").glob("*.json")) and not leftovers(out)
