@@ -5,7 +5,9 @@
 // exits 1 when a check fails.
 //
 //   soak [--calls N=10000] [--warmup W=min(500, N/5)] [--seed S=1] [--voxel-mm V=3] [--mapping inverse|sphere|hull]
-//        [--lines L=96] [--samples M=384] [--image P=192] [--no-validation]
+//        [--lines L=96] [--samples M=384] [--image P=192] [--no-validation] [--no-rss-check]
+// --no-rss-check: the sanitizer build (ASan's quarantine keeps freed memory resident; LeakSanitizer checks
+// leaks there instead, at exit).
 #include <dirent.h>
 #include <unistd.h>
 
@@ -89,6 +91,7 @@ int main(int argc, char** argv) {
   std::string mapping_name = "inverse";
   uint32_t lines = 96, samples = 384, image = 192;
   bool validation = true;
+  bool rss_check = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -107,9 +110,10 @@ int main(int argc, char** argv) {
     else if (a == "--samples") samples = uint32_t(std::stoul(val()));
     else if (a == "--image") image = uint32_t(std::stoul(val()));
     else if (a == "--no-validation") validation = false;
+    else if (a == "--no-rss-check") rss_check = false;
     else {
       std::fprintf(stderr, "usage: soak [--calls N] [--warmup W] [--seed S] [--voxel-mm V] [--mapping M] "
-                           "[--lines L] [--samples M] [--image P] [--no-validation]\n");
+                           "[--lines L] [--samples M] [--image P] [--no-validation] [--no-rss-check]\n");
       return 2;
     }
   }
@@ -243,7 +247,7 @@ int main(int argc, char** argv) {
   checks["finite_envelope"] = bad_samples == 0;
   checks["no_errors"] = errors == 0;
   checks["no_validation_messages"] = validation_messages == 0;
-  checks["rss_growth_below_1_percent"] = growth_pct < 1.0;
+  if (rss_check) checks["rss_growth_below_1_percent"] = growth_pct < 1.0;
   checks["fds_stable"] = fd_end == fd_warm;
   checks["vk_objects_stable"] = vk_stable;
   bool pass = true;
