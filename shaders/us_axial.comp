@@ -1,14 +1,15 @@
 #version 460
 // Axial PSF: each display sample convolved along its line with the analytic (complex) form of a
 // Gaussian-modulated cosine at the centre frequency (taps precomputed, peak-normalised). The specular
-// channel keeps the peak (a plane reflector of amplitude r gives |r|); the diffuse channel is scaled to
-// unit energy so the speckle level does not depend on the pulse length.
+// channel keeps the peak (a plane reflector of amplitude r gives |r|) and gets the whole pulse; the
+// diffuse channel, already pre-filtered by the speckle gather (us_sample), gets the rest of it, scaled
+// so the speckle level does not depend on the pulse length.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
-#include "sonovox_shared.h"
+#include "us_shared.h"
 layout(local_size_x_id = kSpecLocalSizeX) in;
 #include "us_common.glsl"
-layout(std430, set = 0, binding = 1) readonly buffer Taps { vec2 taps[]; };
+layout(std430, set = 0, binding = 1) readonly buffer Taps { vec4 taps[]; };  // specular xy, diffuse zw
 layout(std430, set = 0, binding = 2) readonly buffer IqIn { vec4 iq_in[]; };
 layout(std430, set = 0, binding = 3) writeonly buffer IqOut { vec4 iq_out[]; };
 
@@ -38,9 +39,9 @@ void main() {
     [[unroll]] for (int r = 0; r < int(kRun); ++r) {
       int ti = r + 2 * half_taps - d;
       if (ti >= 0 && ti <= 2 * half_taps) {
-        vec2 h = taps[uint(ti)];
-        spec[r] += cmul(v.xy, h);
-        diff[r] += cmul(v.zw, h);
+        vec4 h = taps[uint(ti)];
+        spec[r] += cmul(v.xy, h.xy);
+        diff[r] += cmul(v.zw, h.zw);
       }
     }
   }

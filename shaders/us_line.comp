@@ -5,7 +5,7 @@
 // flight with the true speeds, displayed at the scanner's 1540 m/s (range distortion).
 // Output per display sample: iq = (specular re, im, diffuse re, im) and the tissue label shown there.
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "us_shared.h"
 layout(local_size_x_id = kSpecLocalSizeX) in;
 #include "us_common.glsl"
 layout(std430, set = 0, binding = 1) readonly buffer Samples { UsSample samples[]; };

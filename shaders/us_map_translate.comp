@@ -1,7 +1,7 @@
 #version 460
 // TranslationMapping: rest = posed - offset (a rigidly moved body), in place.
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "us_shared.h"
 layout(local_size_x_id = kSpecLocalSizeX) in;
 layout(std430, set = 0, binding = 0) buffer Points { vec4 points[]; };
 layout(push_constant, std430) uniform Push { UsTranslatePush pc; };

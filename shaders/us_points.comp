@@ -2,7 +2,7 @@
 // Posed-space sample points: points[(line * phys_samples + k) * E + e] for physical sample k (centre at
 // (k + 0.5) * sample_mm along the line) and elevation sample e across the slice thickness.
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "us_shared.h"
 layout(local_size_x_id = kSpecLocalSizeX) in;
 #include "us_common.glsl"
 layout(std430, set = 0, binding = 1) writeonly buffer Points { vec4 points[]; };

@@ -2,7 +2,7 @@
 // Scan conversion: each image pixel mapped back to (line, display sample), the log image read bilinearly,
 // black outside the fan. pixels[i] = gray | label << 8 | mask << 16.
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "us_shared.h"
 layout(local_size_x_id = kSpecLocalSizeX) in;
 #include "us_common.glsl"
 layout(std430, set = 0, binding = 1) readonly buffer LogImage { float log_image[]; };

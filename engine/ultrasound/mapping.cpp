@@ -3,6 +3,7 @@
 
 #include "sonovox/ultrasound/scanner.h"
 #include "sonovox/shaders/us_map_translate_comp.h"
+#include "us_layout.h"
 
 namespace sonovox {
 

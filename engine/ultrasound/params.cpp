@@ -27,36 +27,96 @@ double rayleigh_range_mm(const ProbeDesc& p) {
   return std::max(7.0 * wavelength_mm(p) * f_number * f_number, 1.0);
 }
 
+double axial_sigma_mm(const ProbeDesc& p) { return kAxialSigmaWavelengths * wavelength_mm(p); }
+
+double lateral_sigma_mm(const ProbeDesc& p, double depth_mm) {
+  const double dz = (depth_mm - p.focal_depth_mm) / rayleigh_range_mm(p);
+  return lateral_sigma0_mm(p) * std::sqrt(1.0 + dz * dz);
+}
+
+SpeckleModel speckle_model(const ProbeDesc& p) {
+  SpeckleModel m;
+  const double axial = axial_sigma_mm(p);
+  m.axial_sigma_mm = std::min(kSpeckleAxialSamples * display_sample_mm(p), kSpeckleCap * axial);
+  // The probe's slice thickness is the elevational two-way -6 dB width (FWHM = 2.3548 sigma); a probe
+  // without one still gets a slice as thick as the pulse is long.
+  m.elevation_sigma_mm = std::max(p.slice_thickness_mm / 2.3548200450309493, axial);
+  const double cell_volume = std::pow(2.0 * kPi, 1.5) * axial * lateral_sigma0_mm(p) * m.elevation_sigma_mm;
+  m.cell_mm = std::clamp(std::cbrt(cell_volume / kSpeckleScatterersPerCell), 0.02, 2.0);
+  return m;
+}
+
+double speckle_lateral_sigma_mm(const ProbeDesc& p, double depth_mm) {
+  const double spacing = line_spacing_mm(p, std::max(depth_mm, 0.0));
+  return std::max(std::min(kSpeckleLateralLines * spacing, kSpeckleCap * lateral_sigma_mm(p, depth_mm)), 1e-3);
+}
+
+namespace {
+// Variance gain of a real kernel w (taps -half..half, spacing `step` mm) over an input whose field
+// correlation is that of the Gaussian pre-filter of sigma `pre`: sum_t sum_u w_t w_u rho(t - u), with
+// rho(d) = exp(-(d step)^2 / 4 pre^2) (the autocorrelation of a Gaussian of sigma pre, normalised).
+double correlated_energy(const std::vector<double>& w, double step, double pre) {
+  double e = 0.0;
+  const int n = int(w.size());
+  for (int t = 0; t < n; ++t)
+    for (int u = 0; u < n; ++u) {
+      const double d = (t - u) * step;
+      e += w[t] * w[u] * std::exp(-d * d / (4.0 * pre * pre));
+    }
+  return e;
+}
+}  // namespace
+
 AxialKernel axial_kernel(const ProbeDesc& p) {
   const double dz = display_sample_mm(p);
   const double lambda = wavelength_mm(p);
-  const double sigma = kAxialSigmaWavelengths * lambda;
+  const double sigma = axial_sigma_mm(p);
+  const double pre = speckle_model(p).axial_sigma_mm;
+  const double diffuse_sigma = std::sqrt(std::max(sigma * sigma - pre * pre, 1e-12));
   const int max_half = int(gpu::shader::kUsMaxAxialTaps / 2);
   const int half = std::clamp(int(std::ceil(3.0 * sigma / dz)), 1, max_half);
   AxialKernel k;
-  double energy = 0.0;
+  std::vector<double> envelope;
   for (int t = -half; t <= half; ++t) {
     const double z = t * dz;
     const double a = std::exp(-z * z / (2.0 * sigma * sigma));
+    const double d = std::exp(-z * z / (2.0 * diffuse_sigma * diffuse_sigma));
     const double phase = 4.0 * kPi * z / lambda;  // two-way: the echo's delay is 2 z / c
-    k.taps.emplace_back(float(a * std::cos(phase)), float(a * std::sin(phase)));
-    energy += a * a;
+    k.taps.emplace_back(float(a * std::cos(phase)), float(a * std::sin(phase)), float(d * std::cos(phase)),
+                        float(d * std::sin(phase)));
+    envelope.push_back(d);
   }
-  k.diffuse_scale = float(1.0 / std::sqrt(energy));
+  k.diffuse_scale = float(1.0 / std::sqrt(correlated_energy(envelope, dz, pre)));
   return k;
 }
 
 std::vector<float> lateral_weights(const ProbeDesc& p) {
-  const uint32_t stride = gpu::shader::kUsLateralStride;
+  namespace sh = gpu::shader;
+  const uint32_t stride = sh::kUsLateralStride;
+  const int max_half = int(sh::kUsMaxLateralHalf);
   std::vector<float> w(size_t(p.samples) * stride, 0.0f);
-  const double s0 = lateral_sigma0_mm(p), zr = rayleigh_range_mm(p);
   for (uint32_t j = 0; j < p.samples; ++j) {
+    float* row = w.data() + size_t(j) * stride;
     const double z = (j + 0.5) * display_sample_mm(p);
-    const double dz = (z - p.focal_depth_mm) / zr;
-    const double sigma = std::max(s0 * std::sqrt(1.0 + dz * dz) / line_spacing_mm(p, z), 0.25);
-    const int half = std::min(int(std::ceil(3.0 * sigma)), int(gpu::shader::kUsMaxLateralHalf));
-    for (int t = 0; t <= half; ++t) w[size_t(j) * stride + t] = float(std::exp(-0.5 * t * t / (sigma * sigma)));
-    w[size_t(j) * stride + stride - 1] = float(half);
+    const double spacing = line_spacing_mm(p, z);
+    const double beam = lateral_sigma_mm(p, z), pre = speckle_lateral_sigma_mm(p, z);
+    const double spec = std::max(beam / spacing, 0.25);
+    const double diff = std::max(std::sqrt(std::max(beam * beam - pre * pre, 0.0)) / spacing, 0.25);
+    const int spec_half = std::min(int(std::ceil(3.0 * spec)), max_half);
+    const int diff_half = std::min(int(std::ceil(3.0 * diff)), max_half);
+    for (int t = 0; t <= spec_half; ++t) row[t] = float(std::exp(-0.5 * t * t / (spec * spec)));
+    row[sh::kUsLateralSpecHalf] = float(spec_half);
+    std::vector<double> kernel;
+    double energy = 0.0;
+    for (int t = -diff_half; t <= diff_half; ++t) {
+      const double v = std::exp(-0.5 * t * t / (diff * diff));
+      if (t >= 0) row[sh::kUsLateralDiffuse + t] = float(v);
+      kernel.push_back(v);
+      energy += v * v;
+    }
+    row[sh::kUsLateralDiffuseHalf] = float(diff_half);
+    row[sh::kUsLateralDiffuseScale] = float(1.0 / std::sqrt(correlated_energy(kernel, spacing, pre)));
+    row[sh::kUsLateralDiffuseEnergy] = float(energy);
   }
   return w;
 }
@@ -96,7 +156,25 @@ gpu::shader::UsParams make_params(const ProbeDesc& p, const ProbeFrame& f, const
   u.depth_mm = float(p.depth_mm);
   u.frequency_mhz = float(p.frequency_mhz);
   u.c0_mm_us = float(kAssumedSpeedMmUs);
-  u.scatter_cell_mm = float(kScatterCellMm);
+  const SpeckleModel speckle = speckle_model(p);
+  u.scatter_cell_mm = float(speckle.cell_mm);
+  u.speckle_axial_sigma_mm = float(speckle.axial_sigma_mm);
+  u.speckle_elevation_sigma_mm = float(speckle.elevation_sigma_mm);
+  u.speckle_lateral_lines = float(kSpeckleLateralLines);
+  u.speckle_lateral_cap = float(kSpeckleCap);
+  u.speckle_reach_sigmas = float(kSpeckleReachSigmas);
+  u.speckle_cutoff = float(std::exp(-0.5 * kSpeckleReachSigmas * kSpeckleReachSigmas));
+  // 4 pi int_0^R (exp(-q^2 / 2) - cutoff)^2 q^2 dq (pi^1.5 for an uncut Gaussian), by the midpoint rule.
+  double energy = 0.0;
+  const int steps = 2000;
+  for (int i = 0; i < steps; ++i) {
+    const double q = (i + 0.5) * kSpeckleReachSigmas / steps;
+    const double w = std::exp(-0.5 * q * q) - double(u.speckle_cutoff);
+    energy += w * w * q * q;
+  }
+  u.speckle_window_energy = float(4.0 * kPi * energy * kSpeckleReachSigmas / steps);
+  // exp(-q^2 / 2) - cutoff halves at q = sqrt(-2 ln((1 + cutoff) / 2)); a Gaussian at sqrt(2 ln 2).
+  u.speckle_cut_scale = float(std::sqrt(2.0 * std::log(2.0)) / std::sqrt(-2.0 * std::log(0.5 * (1.0 + double(u.speckle_cutoff)))));
   u.backscatter_gain = float(kBackscatterGain);
   u.specular_exponent = float(kSpecularExponent);
   u.gel_impedance_mrayl = float(kGelImpedanceMrayl);
@@ -132,6 +210,12 @@ std::array<gpu::shader::UsTissue, 256> tissue_block(const TissueTable& table) {
     u.speckle_density = t->speckle_density;
     u.speckle_sigma = t->speckle_sigma;
   }
+  // Outside the body (label 0) the probe meets coupling gel, not air: sound crosses it at the scanner's
+  // speed without loss (us_line treats it so before the skin). Its impedance stays the table's, so a beam
+  // leaving the body still ends at air. Without this, a sample whose elevation samples straddle the skin
+  // averaged in 343 m/s and delayed the rest of its line by a step that changed as the probe moved.
+  out[0].slowness_us_mm = float(1.0 / kAssumedSpeedMmUs);
+  out[0].attenuation_db_cm_mhz = 0.0f;
   return out;
 }
 

@@ -116,7 +116,7 @@ Result<Scanner> Scanner::create(gpu::Context& ctx, const LabelVolume& body) {
                                           .debug_name = "us params"});
   if (!params) return params.error();
   impl->params = std::move(*params);
-  auto taps = gpu::Buffer::create(ctx, {.size = shader::kUsMaxAxialTaps * sizeof(glm::vec2),
+  auto taps = gpu::Buffer::create(ctx, {.size = shader::kUsMaxAxialTaps * sizeof(glm::vec4),
                                         .memory = gpu::MemoryKind::HostVisible, .debug_name = "us axial taps"});
   if (!taps) return taps.error();
   impl->taps = std::move(*taps);
@@ -232,7 +232,7 @@ Result<UltrasoundFrame> Scanner::scan(const ProbeDesc& probe, const ProbePlaceme
   if (Status st = m.ensure_buffers(shape); !st) return st.error();
   std::memcpy(m.params.mapped(), &u, sizeof(u));
   const usi::AxialKernel kernel = usi::axial_kernel(probe);
-  std::memcpy(m.taps.mapped(), kernel.taps.data(), kernel.taps.size() * sizeof(glm::vec2));
+  std::memcpy(m.taps.mapped(), kernel.taps.data(), kernel.taps.size() * sizeof(glm::vec4));
   const std::vector<float> weights = usi::lateral_weights(probe);
   std::memcpy(m.weights.mapped(), weights.data(), weights.size() * sizeof(float));
   if (Status st = m.ctx->submit_and_wait([&](VkCommandBuffer cmd) { return m.record(cmd, u); }); !st) {

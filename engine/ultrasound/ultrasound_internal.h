@@ -5,9 +5,9 @@
 #include <cstdint>
 #include <vector>
 
-#include <glm/vec2.hpp>
+#include <glm/vec4.hpp>
 
-#include "sonovox/gpu/shared.h"
+#include "us_layout.h"
 #include "sonovox/ultrasound/probe.h"
 #include "sonovox/volume/tissue_table.h"
 
@@ -19,9 +19,6 @@ inline constexpr double kAssumedSpeedMmUs = 1.54;
 // Physical samples run past the display depth by this fraction, so tissue faster than 1540 m/s still
 // fills the display (display depth = true depth * 1540 / c).
 inline constexpr double kPhysicalDepthMargin = 0.125;
-// Edge of the rest-space scatterer lattice cell: finer than any sample spacing we use, so neighbouring
-// samples read independent scatterers and the speckle size is set by the PSF, not by the lattice.
-inline constexpr double kScatterCellMm = 0.05;
 // Diffuse scatter amplitude relative to a specular echo of pressure reflection coefficient r: chosen so
 // liver (sigma 0.3) lies about 10 dB below a fat/muscle interface (r = 0.10), as on clinical images.
 inline constexpr double kBackscatterGain = 0.12;
@@ -33,6 +30,21 @@ inline constexpr double kGelImpedanceMrayl = 1.48;
 inline constexpr uint32_t kGradientHalfWindow = 2;
 // Axial PSF envelope sigma in wavelengths (a ~2.5-cycle two-way pulse: FWHM 1.18 lambda).
 inline constexpr double kAxialSigmaWavelengths = 0.5;
+// Tissue-fixed speckle (docs/ARCHITECTURE.md, "Speckle"): every sample gathers the rest-space scatterers
+// around it through a Gaussian pre-filter in the probe frame, wide enough that the sample grid resolves
+// it (so any move, not only whole sample spacings, moves the speckle continuously), narrower than the PSF;
+// the image-space kernels then add the rest of the axial and lateral PSF (Gaussian widths add in
+// quadrature). Elevation has no image-space kernel: the pre-filter there is the whole elevational PSF.
+// Effective scatterers per resolution cell at mu0 = 1 ((2 pi)^1.5 sigma_a sigma_l sigma_e at the focus):
+// the scatterer lattice's cell is sized for it (>= 10 gives Rayleigh statistics; Wagner et al. 1983).
+inline constexpr double kSpeckleScatterersPerCell = 8.0;
+// Pre-filter sigmas: axial in physical sample spacings, lateral in line spacings, each at most
+// kSpeckleCap of the PSF's sigma there (the rest is left to the image-space kernel).
+inline constexpr double kSpeckleAxialSamples = 0.7;
+inline constexpr double kSpeckleLateralLines = 0.75;
+inline constexpr double kSpeckleCap = 0.8;
+// The pre-filter exp(-q/2) - exp(-R^2/2) is cut at R sigmas where it reaches 0 continuously.
+inline constexpr double kSpeckleReachSigmas = 2.2;
 
 double wavelength_mm(const ProbeDesc& probe);
 uint32_t physical_samples(const ProbeDesc& probe);
@@ -42,17 +54,31 @@ double lateral_sigma0_mm(const ProbeDesc& probe);
 // Depth over which the lateral sigma grows by sqrt(2): the 7 lambda F^2 depth of field (F = focus / aperture).
 double rayleigh_range_mm(const ProbeDesc& probe);
 
-// The peak-normalised analytic axial PSF on the display grid: h(t) = exp(-(t dz)^2 / 2 s^2) exp(i 4 pi t dz / lambda),
-// t = -half..half; `diffuse_scale` = 1 / sqrt(sum |h|^2).
+// The PSF's axial sigma (the pulse envelope) and lateral sigma at a true depth (the Gaussian beam).
+double axial_sigma_mm(const ProbeDesc& probe);
+double lateral_sigma_mm(const ProbeDesc& probe, double depth_mm);
+
+// The speckle pre-filter (see kSpeckle*): scatterer lattice cell, axial and elevational sigmas, and the
+// lateral sigma at a depth (us_sample.comp computes the same from the parameter block).
+struct SpeckleModel {
+  double cell_mm = 0, axial_sigma_mm = 0, elevation_sigma_mm = 0;
+};
+SpeckleModel speckle_model(const ProbeDesc& probe);
+double speckle_lateral_sigma_mm(const ProbeDesc& probe, double depth_mm);
+
+// The peak-normalised analytic axial PSF on the display grid, t = -half..half: xy the specular kernel
+// exp(-(t dz)^2 / 2 s^2) exp(i 4 pi t dz / lambda) (s = axial_sigma_mm), zw the diffuse kernel, the same
+// with s^2 less the speckle pre-filter's sigma^2. `diffuse_scale` makes the diffuse output's variance
+// that of its input, for the pre-filtered (correlated) input the gather produces.
 struct AxialKernel {
-  std::vector<glm::vec2> taps;
+  std::vector<glm::vec4> taps;
   float diffuse_scale = 1.0f;
 };
 AxialKernel axial_kernel(const ProbeDesc& probe);
 
-// The lateral PSF per display sample: kUsLateralStride floats each, weights exp(-t^2 / 2 sigma^2) for
-// t = 0..half (sigma in lines: the Gaussian beam's sigma at that depth over the line spacing), the last
-// float = half.
+// The lateral PSF per display sample (layout: kUsLateral* in shaders/us_shared.h): specular weights
+// exp(-t^2 / 2 sigma^2), sigma the beam's at that depth in line spacings; diffuse weights with the
+// pre-filter's share taken out, their variance-preserving scale and their sum of squares.
 std::vector<float> lateral_weights(const ProbeDesc& probe);
 
 // The kernels' parameter block. `volume_origin_mm` / `voxel_mm`: the label grid's index frame.

@@ -12,7 +12,7 @@ target_link_libraries(test_ultrasound_cpu PRIVATE sonovox_ultrasound sonovox_tes
 catch_discover_tests(test_ultrasound_cpu DISCOVERY_MODE PRE_TEST TEST_PREFIX "ultrasound: "
   PROPERTIES LABELS "ultrasound")
 
-add_executable(test_ultrasound test_physics.cpp test_speckle.cpp test_image.cpp test_cli.cpp)
+add_executable(test_ultrasound test_physics.cpp test_speckle.cpp test_speckle_motion.cpp test_image.cpp test_cli.cpp)
 target_include_directories(test_ultrasound PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${SONOVOX_US_ROOT}/tests/gpu
                                                    ${SONOVOX_US_ROOT}/engine)
 target_link_libraries(test_ultrasound PRIVATE sonovox_ultrasound sonovox_test_common nlohmann_json::nlohmann_json)

@@ -131,9 +131,19 @@ TEST_CASE("PSF model: a peak-normalised axial pulse that shortens with frequency
   REQUIRE(k4.taps.size() % 2 == 1);
   CHECK(k4.taps[k4.taps.size() / 2].x == Catch::Approx(1.0f));
   CHECK(k4.taps.size() > k8.taps.size());
+  // The diffuse kernel is the pulse less the speckle pre-filter: Gaussian widths add in quadrature.
+  const size_t mid = k4.taps.size() / 2;
+  const double dz4 = p.depth_mm / p.samples;
+  const glm::vec4 d1 = k4.taps[mid + 1];
+  const double diffuse_sigma = dz4 / std::sqrt(-2.0 * std::log(std::hypot(double(d1.z), double(d1.w))));
+  const double pre = usi::speckle_model(p).axial_sigma_mm;
+  CHECK(pre > 0.0);
+  CHECK(std::hypot(diffuse_sigma, pre) == Catch::Approx(0.5 * 1.54 / 4.0).epsilon(1e-3));
+  // Its input is correlated over the pre-filter's width, so its scale is below the white-noise one.
   double energy = 0;
-  for (auto t : k4.taps) energy += double(t.x) * t.x + double(t.y) * t.y;
-  CHECK(energy * k4.diffuse_scale * k4.diffuse_scale == Catch::Approx(1.0).epsilon(1e-4));
+  for (auto t : k4.taps) energy += double(t.z) * t.z + double(t.w) * t.w;
+  CHECK(energy * k4.diffuse_scale * k4.diffuse_scale < 0.9);
+  CHECK(energy * k4.diffuse_scale * k4.diffuse_scale > 0.2);
   // Carrier: the phase advances 4 pi dz / lambda per tap (two-way).
   const auto c = k4.taps[k4.taps.size() / 2 + 1];
   const double dz = p.depth_mm / p.samples, lambda = 1.54 / 4.0;

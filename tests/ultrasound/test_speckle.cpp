@@ -1,5 +1,6 @@
 // Speckle is fixed to the tissue in rest space: it moves with the probe's view of the tissue, not with
 // the probe; the same seed gives bit-identical frames; the mapping stage really maps the sample points.
+#include <cmath>
 #include <cstring>
 
 #include <catch2/catch_test_macros.hpp>
@@ -28,7 +29,7 @@ ProbeDesc sticky_probe() { return linear_probe(40, 161, 45, 768, 6.0); }
 
 }  // namespace
 
-TEST_CASE("moving the probe 1 mm laterally shifts the speckle with it (NCC >= 0.9); same seed is bit-identical", "[vulkan]") {
+TEST_CASE("moving the probe 1 mm laterally shifts the speckle with it (NCC >= 0.9); same seed is bit-identical, another seed uncorrelated (|NCC| <= 0.1)", "[vulkan]") {
   auto ctx = gpu::test::make_test_context();
   const LabelVolume body = speckle_block();
   auto scanner = SVX_REQUIRE_OK(Scanner::create(ctx, body));
@@ -53,9 +54,11 @@ TEST_CASE("moving the probe 1 mm laterally shifts the speckle with it (NCC >= 0.
   ProbeDesc other = p;
   other.seed = p.seed + 1;
   const UltrasoundFrame c = require_scan(scanner, other, top_placement(0.0));
-  const double reseeded = ncc(envelope_block(a, margin, count, s0, s1), envelope_block(c, margin, count, s0, s1));
+  // Compared away from the fat inclusion (x in [-1, 11] mm), whose brightness any seed shares.
+  const uint32_t l0 = line_at(p, -18.0), n = line_at(p, -3.0) - l0;
+  const double reseeded = ncc(envelope_block(a, l0, n, s0, s1), envelope_block(c, l0, n, s0, s1));
   INFO("NCC with another seed " << reseeded);
-  CHECK(reseeded < 0.5);
+  CHECK(std::abs(reseeded) <= 0.1);
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }
 
