@@ -24,6 +24,25 @@ constexpr uint8_t kLiver = 108;
 
 glm::dvec3 unit(glm::dvec3 v) { return v / std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z); }
 
+struct MoveNcc {
+  double aligned, unaligned;
+};
+// The probe moved by `delta` mm along its lateral (axis 0: image x) or beam axis (axis 1: image y): for
+// each pixel set, the NCC of the new image with `amp_a` as it is and after the best sub-pixel shift along
+// the move (the tissue moved by -delta in the image: b(x) = a(x + delta)).
+std::vector<MoveNcc> after_move(Scanner& scanner, const ProbeDesc& p, const ProbePlacement& at, double delta, int axis,
+                                const std::vector<double>& amp_a, const UltrasoundFrame& a,
+                                const std::vector<std::vector<uint32_t>>& regions) {
+  const ProbeFrame frame = make_probe_frame(at);
+  ProbePlacement moved = at;
+  moved.position_mm += delta * (axis == 0 ? frame.lateral : frame.beam);
+  const std::vector<double> amp_b = amplitude(require_scan(scanner, p, moved), p);
+  std::vector<MoveNcc> out;
+  for (const auto& px : regions)
+    out.push_back({best_ncc(amp_a, amp_b, a.width, px, delta / a.fan.mm_per_px, axis), shifted_ncc(amp_a, amp_b, a.width, px, 0.0, axis)});
+  return out;
+}
+
 // Normalised autocovariance of the intensity along lines (lag in samples) or across lines (lag in lines),
 // over lines [l0, l1] and samples [s0, s1]; the lag (fractional) where it first falls to 0.5.
 double half_lag(const UltrasoundFrame& f, uint32_t l0, uint32_t l1, uint32_t s0, uint32_t s1, bool across) {
@@ -53,7 +72,11 @@ double half_lag(const UltrasoundFrame& f, uint32_t l0, uint32_t l1, uint32_t s0,
   return 64.0;
 }
 
-const TissueRow kSoft{1, "Soft", 1540, 1060, 0.0, 1.0, 1.0};
+// Homogeneous soft tissue at the assumed speed, fully developed speckle (mu0 = 1), no attenuation.
+LabelVolume soft_block(double half_x, double half_y) {
+  const TissueRow soft{1, "Soft", 1540, 1060, 0.0, 1.0, 1.0};
+  return make_block(half_x, half_y, 0.5, [](double, double, double) { return uint8_t(1); }, make_table({soft}));
+}
 
 }  // namespace
 
@@ -76,32 +99,24 @@ TEST_CASE("in-plane probe moves of 0.1 to 0.5 mm keep the liver's speckle: NCC a
     auto snapped = snap_to_skin(*phantom, at);
     REQUIRE(snapped.ok());
     at = *snapped;
-    const ProbeFrame frame = make_probe_frame(at);
     const UltrasoundFrame a = require_scan(scanner, p, at);
     const std::vector<double> amp_a = amplitude(a, p);
     const double mm_per_px = a.fan.mm_per_px;
     const std::vector<uint32_t> liver = interior(a, kLiver, int(std::ceil(2.5 / mm_per_px)), 0, a.height);
     REQUIRE(liver.size() > 20000);
     const uint32_t y_lo = liver.front() / a.width, y_hi = liver.back() / a.width + 1;
+    std::vector<std::vector<uint32_t>> bands(3);
+    for (uint32_t px : liver) bands[std::min<uint32_t>(2, (px / a.width - y_lo) * 3 / (y_hi - y_lo))].push_back(px);
+    for (const auto& band : bands) REQUIRE(band.size() >= 5000);
     for (const int axis : {0, 1}) {  // 0: along the lateral axis (image x), 1: along the beam (image y)
       for (const double d : {0.1, 0.25, 0.5}) {
         const double delta = d * (1.0 + 0.1 * jitter(rng));  // not a round number of anything
-        ProbePlacement moved = at;
-        moved.position_mm += delta * (axis == 0 ? frame.lateral : frame.beam);
-        const UltrasoundFrame b = require_scan(scanner, p, moved);
-        const std::vector<double> amp_b = amplitude(b, p);
-        for (int third = 0; third < 3; ++third) {
-          const uint32_t r0 = y_lo + (y_hi - y_lo) * third / 3, r1 = y_lo + (y_hi - y_lo) * (third + 1) / 3;
-          std::vector<uint32_t> band;
-          for (uint32_t px : liver)
-            if (px / a.width >= r0 && px / a.width < r1) band.push_back(px);
-          if (band.size() < 5000) continue;
-          // The tissue moved by -delta in the image: b(x) = a(x + delta).
-          const double aligned = best_ncc(amp_a, amp_b, a.width, band, delta / mm_per_px, axis);
-          const double unaligned = shifted_ncc(amp_a, amp_b, a.width, band, 0.0, axis);
-          INFO(to_string(type) << (axis == 0 ? " lateral" : " axial") << " move " << delta << " mm, depth band "
-                               << third << " (" << band.size() << " px): NCC aligned " << aligned << ", unaligned " << unaligned);
-          CHECK(aligned >= (d <= 0.25 ? 0.9 : 0.8));
+        const std::vector<MoveNcc> r = after_move(scanner, p, at, delta, axis, amp_a, a, bands);
+        for (size_t band = 0; band < r.size(); ++band) {
+          INFO(to_string(type) << (axis == 0 ? " lateral" : " axial") << " move " << delta << " mm, depth band " << band
+                               << " (" << bands[band].size() << " px): NCC aligned " << r[band].aligned << ", unaligned "
+                               << r[band].unaligned);
+          CHECK(r[band].aligned >= (d <= 0.25 ? 0.9 : 0.8));
         }
       }
     }
@@ -113,8 +128,7 @@ TEST_CASE("in-plane probe moves of 0.1 to 0.5 mm keep the liver's speckle: NCC a
 // surface: lines that start in gel and lines that start in tissue must both keep their speckle.
 TEST_CASE("in homogeneous tissue, probe tilted off the lattice axes: in-plane moves keep the speckle (NCC after alignment >= 0.9)", "[vulkan]") {
   auto ctx = gpu::test::make_test_context();
-  const LabelVolume body = make_block(40, 25, 0.5, [](double, double, double) { return uint8_t(1); }, make_table({kSoft}));
-  auto scanner = SVX_REQUIRE_OK(Scanner::create(ctx, body));
+  auto scanner = SVX_REQUIRE_OK(Scanner::create(ctx, soft_block(40, 25)));
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> jitter(-1.0, 1.0);
   ProbeDesc p = linear_probe(30, 256, 40, 1024, 6.0);
@@ -122,32 +136,24 @@ TEST_CASE("in homogeneous tissue, probe tilted off the lattice axes: in-plane mo
   ProbePlacement at{.position_mm = {0.31 * jitter(rng), 0.27 * jitter(rng), kTopMm + 0.5},
                     .beam = unit({(0.11 + 0.05 * jitter(rng)), (0.2 + 0.05 * jitter(rng)), -1}),
                     .lateral = unit({1, (0.3 + 0.1 * jitter(rng)), 0.1})};
-  const ProbeFrame frame = make_probe_frame(at);
   const UltrasoundFrame a = require_scan(scanner, p, at);
   const std::vector<double> amp_a = amplitude(a, p);
-  const double mm_per_px = a.fan.mm_per_px;
   std::vector<uint32_t> region;
   for (uint32_t y = a.height / 5; y < a.height * 4 / 5; ++y)
     for (uint32_t x = a.width / 5; x < a.width * 4 / 5; ++x) region.push_back(y * a.width + x);
   for (const int axis : {0, 1})
     for (const double d : {0.1, 0.25, 0.5}) {
       const double delta = d * (1.0 + 0.1 * jitter(rng));
-      ProbePlacement moved = at;
-      moved.position_mm += delta * (axis == 0 ? frame.lateral : frame.beam);
-      const UltrasoundFrame fb = require_scan(scanner, p, moved);
-      const std::vector<double> amp_b = amplitude(fb, p);
-      const double aligned = best_ncc(amp_a, amp_b, a.width, region, delta / mm_per_px, axis);
-      INFO((axis == 0 ? "lateral" : "axial") << " move " << delta << " mm: NCC aligned " << aligned << ", unaligned "
-                                             << shifted_ncc(amp_a, amp_b, a.width, region, 0.0, axis));
-      CHECK(aligned >= (d <= 0.25 ? 0.9 : 0.8));
+      const MoveNcc r = after_move(scanner, p, at, delta, axis, amp_a, a, {region})[0];
+      INFO((axis == 0 ? "lateral" : "axial") << " move " << delta << " mm: NCC aligned " << r.aligned << ", unaligned " << r.unaligned);
+      CHECK(r.aligned >= (d <= 0.25 ? 0.9 : 0.8));
     }
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }
 
 TEST_CASE("an elevational move decorrelates the speckle as the slice predicts: >= 0.95 at 0.1 mm, 0.5 at half the slice thickness (+-30 %), <= 0.3 at twice it", "[vulkan]") {
   auto ctx = gpu::test::make_test_context();
-  const LabelVolume body = make_block(30, 12, 0.5, [](double, double, double) { return uint8_t(1); }, make_table({kSoft}));
-  auto scanner = SVX_REQUIRE_OK(Scanner::create(ctx, body));
+  auto scanner = SVX_REQUIRE_OK(Scanner::create(ctx, soft_block(30, 12)));
   ProbeDesc p = linear_probe(40, 256, 40, 1024, 6.0);
   p.slice_thickness_mm = 2.2;
   const double y0 = 0.0371;  // off every grid
@@ -181,8 +187,7 @@ TEST_CASE("an elevational move decorrelates the speckle as the slice predicts: >
 
 TEST_CASE("the speckle has the PSF's size: intensity autocorrelation FWHM = the beam's lateral FWHM and the pulse's axial FWHM (within 25 %)", "[vulkan]") {
   auto ctx = gpu::test::make_test_context();
-  const LabelVolume body = make_block(30, 10, 0.5, [](double, double, double) { return uint8_t(1); }, make_table({kSoft}));
-  auto scanner = SVX_REQUIRE_OK(Scanner::create(ctx, body));
+  auto scanner = SVX_REQUIRE_OK(Scanner::create(ctx, soft_block(30, 10)));
   ProbeDesc p = linear_probe(40, 384, 40, 1024, 6.0);
   p.focal_depth_mm = 20;
   const UltrasoundFrame f = require_scan(scanner, p, top_placement(0.013));
