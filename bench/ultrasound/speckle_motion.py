@@ -10,6 +10,8 @@ curves: the issue's liver view of the built-in phantom (convex, 180 mm; linear, 
   (log compression undone) with no alignment and after the best sub-pixel shift along the move (in-plane
   moves only); for breathing (probe still, phase 0.30 -> 0.31 and 0.50 -> 0.51, `--rig phantom`) the
   median over 64-px tiles of liver, kidney and spleen of the best local 2-D sub-pixel shift's NCC.
+austinman: breathing on AustinMan with its rig (--body, default ../shared/austinman/2mm), anterior liver view,
+  rest and arms_raised_90, 1024^2, 40-px tiles.
 cost: the two bench_scan binaries alternating, --rounds times each, their static and posed medians.
 Needs numpy, scipy and pillow (pip install numpy scipy pillow). Prints JSON.
 """
@@ -128,6 +130,29 @@ def curves(cli, out_dir):
     return res
 
 
+def austinman(cli, out_dir, body):
+    rows = []
+    view = ["--probe", "convex", "--at", "400,269,1330", "--beam", "-1,0,0", "--lateral", "0,0,1", "--snap-to-skin",
+            "--depth-mm", "180", "--image", "1024,1024"]
+
+    def one(tag, pose, phase):
+        out, lab = os.path.join(out_dir, tag + ".png"), os.path.join(out_dir, tag + "_labels.png")
+        subprocess.run([cli, "scan", body, "--rig", "austinman", "--pose", pose, "--breath", f"{phase:.2f}", *view,
+                        "--out", out, "--labels", lab], check=True, capture_output=True)
+        img = np.asarray(Image.open(out), dtype=np.float64)
+        return 10 ** ((img / 255.0 - 1.0) * 3.0), np.asarray(Image.open(lab))  # 60 dB
+
+    for pose in ("rest", "arms_raised_90"):
+        for p0 in (0.30, 0.50):
+            a, la = one("am0", pose, p0)
+            b, _ = one("am1", pose, p0 + 0.01)
+            for label, name in ((LIVER, "liver"), (KIDNEY, "kidney"), (SPLEEN, "spleen")):
+                med, n = best_local(a, b, ndimage.binary_erosion(la == label, iterations=5), tile=40, reach=8)
+                rows.append({"pose": pose, "phase": f"{p0:.2f}->{p0 + 0.01:.2f}", "organ": name, "tiles": n,
+                             "ncc_local_aligned_median": None if n == 0 else round(med, 3)})
+    return rows
+
+
 def cost(before, after, rounds, frames):
     runs = {"before": [], "after": []}
     for _ in range(rounds):
@@ -152,7 +177,8 @@ def cost(before, after, rounds, frames):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", choices=("curves", "cost"))
+    ap.add_argument("what", choices=("curves", "austinman", "cost"))
+    ap.add_argument("--body", default="../shared/austinman/2mm")
     ap.add_argument("--cli", default="build/plugins/cli/sonovox")
     ap.add_argument("--out", default=None)
     ap.add_argument("--before")
@@ -164,6 +190,10 @@ def main():
         out_dir = a.out or tempfile.mkdtemp(prefix="speckle_motion_")
         os.makedirs(out_dir, exist_ok=True)
         print(json.dumps(curves(a.cli, out_dir), indent=1))
+    elif a.what == "austinman":
+        out_dir = a.out or tempfile.mkdtemp(prefix="speckle_austinman_")
+        os.makedirs(out_dir, exist_ok=True)
+        print(json.dumps(austinman(a.cli, out_dir, a.body), indent=1))
     else:
         if not a.before or not a.after:
             sys.exit("cost needs --before and --after (two bench_scan binaries)")
