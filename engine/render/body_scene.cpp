@@ -35,6 +35,7 @@ Result<BodyScene> BodyScene::create(gpu::Context& ctx, const LabelVolume& body, 
     s.hi_ = glm::max(s.hi_, glm::dvec3(p));
   }
   s.skin_rest_ = decimate_clustered(full, cell_for_triangle_budget(full, desc.skin_triangle_budget));
+  smooth_normals(s.skin_rest_.mesh, kDisplayNormalPasses);
   auto gm = GpuMesh::upload(ctx, s.skin_rest_.mesh);
   if (!gm) return gm.error();
   s.skin_ = std::move(*gm);
@@ -44,8 +45,9 @@ Result<BodyScene> BodyScene::create(gpu::Context& ctx, const LabelVolume& body, 
     name_layers(*set, body.tissues());
     for (const SurfaceMesh& layer : set->layers) {
       if (layer.triangle_count() == 0) continue;
-      const DecimatedMesh d = decimate_clustered(layer, cell_for_triangle_budget(layer, desc.tissue_triangle_budget));
+      DecimatedMesh d = decimate_clustered(layer, cell_for_triangle_budget(layer, desc.tissue_triangle_budget));
       if (d.mesh.triangle_count() == 0) continue;
+      smooth_normals(d.mesh, kDisplayNormalPasses);
       auto lm = GpuMesh::upload(ctx, d.mesh);
       if (!lm) return lm.error();
       BodyLayer bl;

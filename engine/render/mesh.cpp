@@ -125,6 +125,27 @@ DecimatedMesh decimate_clustered(const SurfaceMesh& in, double cell_mm) {
   return out;
 }
 
+void smooth_normals(SurfaceMesh& mesh, int passes) {
+  const size_t n = mesh.positions_mm.size();
+  if (mesh.normals.size() != n) return;
+  std::vector<glm::vec3> sum(n);
+  for (int pass = 0; pass < passes; ++pass) {
+    std::fill(sum.begin(), sum.end(), glm::vec3(0.0f));
+    // Over a triangle's three corners each corner gets the other two once; a vertex shared by k
+    // triangles gets each neighbour twice (two triangles per interior edge) and itself k times.
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+      const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+      const glm::vec3 s = mesh.normals[a] + mesh.normals[b] + mesh.normals[c];
+      sum[a] += s;
+      sum[b] += s;
+      sum[c] += s;
+    }
+    for (size_t v = 0; v < n; ++v) {
+      if (glm::dot(sum[v], sum[v]) > 1e-12f) mesh.normals[v] = glm::normalize(sum[v]);
+    }
+  }
+}
+
 double cell_for_triangle_budget(const SurfaceMesh& mesh, size_t target) {
   if (target == 0 || mesh.triangle_count() <= target) return 0.0;
   // Triangles scale with 1 / cell^2 on a surface: start from the mean edge length.

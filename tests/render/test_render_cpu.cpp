@@ -5,6 +5,7 @@
 #include <catch2/catch_test_macros.hpp>
 
 #include "render/renderer_internal.h"
+#include "sonovox/mesh/marching_cubes.h"
 #include "sonovox/render/camera.h"
 #include "sonovox/render/mesh.h"
 #include "sonovox/render/posed_scene.h"
@@ -103,6 +104,43 @@ TEST_CASE("vertex clustering reduces a fine sphere, stays on it and keeps normal
   }
   CHECK(decimate_clustered(s, 0.0).mesh.triangle_count() == s.triangle_count());
   CHECK(cell_for_triangle_budget(s, s.triangle_count() + 1) == 0.0);
+}
+
+TEST_CASE("display normals of a voxelised ball are smoothed toward the true normal; positions stay", "[cpu]") {
+  // A ball of radius 41.3 mm (off the voxel grid) at 2 mm voxels: the full marching-cubes surface, as
+  // BodyScene shows the skin by default (its normals step with the voxel layers: ~14 degrees off).
+  const glm::dvec3 centre(0.37, -0.21, 0.55);
+  const double radius = 41.3;
+  SliceStackGeometry g{.width = 48, .height = 48, .slices = 48, .voxel_mm = 2.0, .origin_mm = {-47, -47, -47}};
+  auto ball = LabelVolume::from_slices(g, [&](int k, uint8_t* out) {
+    for (int j = 0; j < g.height; ++j)
+      for (int i = 0; i < g.width; ++i) {
+        const glm::dvec3 p = g.origin_mm + 2.0 * glm::dvec3(i, j, k);
+        out[j * g.width + i] = glm::length(p - centre) < radius ? 1 : 0;
+      }
+    return ok_status();
+  });
+  REQUIRE(ball.ok());
+  auto set = marching_cubes_cpu(*ball, {.selection = LayerSelection::skin_only()});
+  REQUIRE(set.ok());
+  const SurfaceMesh& full = set->layers.at(0);
+  DecimatedMesh d = decimate_clustered(full, 0.0);
+  auto mean_error_deg = [&](const SurfaceMesh& m) {
+    double sum = 0;
+    for (size_t v = 0; v < m.vertex_count(); ++v) {
+      const glm::dvec3 truth = glm::normalize(glm::dvec3(m.positions_mm[v]) - centre);
+      sum += glm::degrees(std::acos(std::clamp(glm::dot(truth, glm::dvec3(m.normals[v])), -1.0, 1.0)));
+    }
+    return sum / m.vertex_count();
+  };
+  const double before = mean_error_deg(d.mesh);
+  const std::vector<glm::vec3> positions = d.mesh.positions_mm;
+  smooth_normals(d.mesh, kDisplayNormalPasses);
+  const double after = mean_error_deg(d.mesh);
+  INFO("mean normal error " << before << " deg before smoothing, " << after << " after, " << d.mesh.vertex_count() << " vertices");
+  CHECK(after < 0.5 * before);
+  CHECK(after < 8.0);
+  CHECK(d.mesh.positions_mm == positions);
 }
 
 TEST_CASE("the imaging plane's model matrix puts each pixel centre where the fan geometry says", "[cpu]") {

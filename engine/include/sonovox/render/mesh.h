@@ -59,6 +59,12 @@ struct DecimatedMesh {
 DecimatedMesh decimate_clustered(const SurfaceMesh& mesh, double cell_mm);
 // The cell size that brings `mesh` near `target_triangles` (0 when it already has no more).
 double cell_for_triangle_budget(const SurfaceMesh& mesh, size_t target_triangles);
+// Smooth shading for voxel-derived display meshes: each pass replaces every vertex normal by the
+// normalised sum of the normals of the vertices that share a triangle with it (itself included), so the
+// one-band-per-voxel-layer terraces of a marching-cubes surface no longer show in the lighting. Positions
+// are not touched: the body does not shrink. Used on the display meshes only (BodyScene).
+void smooth_normals(SurfaceMesh& mesh, int passes);
+inline constexpr int kDisplayNormalPasses = 6;
 
 // A simple probe body in probe coordinates (mm): x lateral, y along the beam (into the body, the face
 // at y = 0 and the handle at y < 0), z elevation. Convex: an arc-faced head of the probe's radius and
