@@ -24,7 +24,6 @@ uvec3 pcg3d(uvec3 v) {
   v.x += v.y * v.z; v.y += v.z * v.x; v.z += v.x * v.y;
   return v;
 }
-float unit_float(uint h) { return (float(h >> 8u) + 0.5) * (1.0 / 16777216.0); }
 
 // Tissue-fixed speckle. Scatterers sit in a rest-space lattice, one candidate per cell of scatter_cell_mm:
 // present with probability mu0 of the tissue it lies in, at a uniformly random place in its cell, with a
@@ -126,6 +125,7 @@ void main() {
     vec3 p_line = origin + dir * depth;
     float z = 0.0, slow = 0.0, att = 0.0, z_first = 0.0, z_last = 0.0;
     float mu[kMaxE], sg[kMaxE];
+    float mu_max = 0.0;
     uint centre_label = 0u;
     for (uint e = 0u; e < E; ++e) {
       float elev = (float(e) - 0.5 * float(P.elevation_samples - 1u)) * P.elevation_step_mm;
@@ -137,6 +137,7 @@ void main() {
       slow += t.slowness_us_mm;
       att += t.attenuation_db_cm_mhz;
       mu[e] = t.speckle_density;
+      mu_max = max(mu_max, t.speckle_density);
       sg[e] = t.speckle_sigma;
       if (e == 0u) z_first = t.impedance_mrayl;
       if (e == E - 1u) z_last = t.impedance_mrayl;
@@ -153,7 +154,9 @@ void main() {
     // Pre-filter sigmas (Gaussian-equivalent), widened so the cut kernel has the Gaussian's FWHM.
     vec3 sigma = P.speckle_cut_scale * vec3(P.speckle_axial_sigma_mm, speckle_lateral_sigma(depth), P.speckle_elevation_sigma_mm);
     // Display-depth carrier: an offset of a mm of tissue at this speed shows as a * c0 / c mm.
-    vec2 sc = gather(c, dir, lat, P.elevation.xyz, sigma, mu, sg, E, k2 * s.slowness_us_mm * P.c0_mm_us);
+    // Gel, fluid, air: no elevation sample holds scatterers, so every one would be rejected (exactly 0).
+    vec2 sc = mu_max > 0.0 ? gather(c, dir, lat, P.elevation.xyz, sigma, mu, sg, E, k2 * s.slowness_us_mm * P.c0_mm_us)
+                           : vec2(0.0);
     // Scaled so E|sc|^2 = mu0 sigma^2 gain^2 as for one scatterer per sample: the lattice holds 1/h^3
     // candidates per mm^3 and the pre-filter's integral of w^2 is speckle_window_energy sigma_a sigma_l sigma_e.
     float h = P.scatter_cell_mm;

@@ -56,14 +56,33 @@ namespace {
 // correlation is that of the Gaussian pre-filter of sigma `pre`: sum_t sum_u w_t w_u rho(t - u), with
 // rho(d) = exp(-(d step)^2 / 4 pre^2) (the autocorrelation of a Gaussian of sigma pre, normalised).
 double correlated_energy(const std::vector<double>& w, double step, double pre) {
-  double e = 0.0;
   const int n = int(w.size());
+  std::vector<double> rho(static_cast<size_t>(n));  // per lag |t - u|: one exp each, not one per pair
+  for (int lag = 0; lag < n; ++lag) {
+    const double d = lag * step;
+    rho[size_t(lag)] = std::exp(-d * d / (4.0 * pre * pre));
+  }
+  double e = 0.0;
   for (int t = 0; t < n; ++t)
-    for (int u = 0; u < n; ++u) {
-      const double d = (t - u) * step;
-      e += w[t] * w[u] * std::exp(-d * d / (4.0 * pre * pre));
-    }
+    for (int u = 0; u < n; ++u) e += w[t] * w[u] * rho[size_t(std::abs(t - u))];
   return e;
+}
+
+// 4 pi int_0^R (exp(-q^2 / 2) - cutoff)^2 q^2 dq (pi^1.5 for an uncut Gaussian), by the midpoint rule:
+// the cut pre-filter's integral of w^2 in units of sigma_a sigma_l sigma_e. A constant: computed once.
+double speckle_window_energy() {
+  static const double energy = [] {
+    const double cutoff = std::exp(-0.5 * kSpeckleReachSigmas * kSpeckleReachSigmas);
+    double sum = 0.0;
+    const int steps = 2000;
+    for (int i = 0; i < steps; ++i) {
+      const double q = (i + 0.5) * kSpeckleReachSigmas / steps;
+      const double w = std::exp(-0.5 * q * q) - cutoff;
+      sum += w * w * q * q;
+    }
+    return 4.0 * kPi * sum * kSpeckleReachSigmas / steps;
+  }();
+  return energy;
 }
 }  // namespace
 
@@ -164,15 +183,7 @@ gpu::shader::UsParams make_params(const ProbeDesc& p, const ProbeFrame& f, const
   u.speckle_lateral_cap = float(kSpeckleCap);
   u.speckle_reach_sigmas = float(kSpeckleReachSigmas);
   u.speckle_cutoff = float(std::exp(-0.5 * kSpeckleReachSigmas * kSpeckleReachSigmas));
-  // 4 pi int_0^R (exp(-q^2 / 2) - cutoff)^2 q^2 dq (pi^1.5 for an uncut Gaussian), by the midpoint rule.
-  double energy = 0.0;
-  const int steps = 2000;
-  for (int i = 0; i < steps; ++i) {
-    const double q = (i + 0.5) * kSpeckleReachSigmas / steps;
-    const double w = std::exp(-0.5 * q * q) - double(u.speckle_cutoff);
-    energy += w * w * q * q;
-  }
-  u.speckle_window_energy = float(4.0 * kPi * energy * kSpeckleReachSigmas / steps);
+  u.speckle_window_energy = float(speckle_window_energy());
   // exp(-q^2 / 2) - cutoff halves at q = sqrt(-2 ln((1 + cutoff) / 2)); a Gaussian at sqrt(2 ln 2).
   u.speckle_cut_scale = float(std::sqrt(2.0 * std::log(2.0)) / std::sqrt(-2.0 * std::log(0.5 * (1.0 + double(u.speckle_cutoff)))));
   u.backscatter_gain = float(kBackscatterGain);
