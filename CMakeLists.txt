@@ -10,7 +10,6 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(SONOVOX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SONOVOX_BUILD_TESTS "Build the test suite" ON)
 option(SONOVOX_BUILD_BENCH "Build the benchmarks" ON)
-option(SONOVOX_WITH_SUBSYSTEMS "Build the mesh/ultrasound/rig/render subsystems when present" ON)
 option(SONOVOX_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; everything with ASan+UBSan; scripts/fuzz)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
@@ -68,10 +67,13 @@ if(SONOVOX_BUILD_TESTS)
 endif()
 if(SONOVOX_BUILD_BENCH)
   add_subdirectory(bench)
-elseif(SONOVOX_BUILD_TESTS AND SONOVOX_WITH_SUBSYSTEMS)
+elseif(SONOVOX_BUILD_TESTS)
   # The soak's short ctest runs in every test build, the sanitizer build (no benchmarks) included.
   add_subdirectory(bench/soak)
 endif()
 if(SONOVOX_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+
+# cmake --install, the exported CMake package, sonovox.pc and the CPack .deb (scripts/package).
+include(SonovoxInstall)

@@ -58,15 +58,3 @@ function(sonovox_embed_text out_header symbol input)
     VERBATIM)
 endfunction()
 
-# sonovox_add_subsystem_dirs(): add_subdirectory() for each later subsystem folder (mesh, ultrasound, rig,
-# render) below the current source dir that has a CMakeLists.txt, unless SONOVOX_WITH_SUBSYSTEMS is OFF.
-function(sonovox_add_subsystem_dirs)
-  if(NOT SONOVOX_WITH_SUBSYSTEMS)
-    return()
-  endif()
-  foreach(sub mesh ultrasound rig render)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-      add_subdirectory(${sub})
-    endif()
-  endforeach()
-endfunction()

@@ -24,9 +24,7 @@ target_link_libraries(sonovox_volume
   PRIVATE sonovox_assets OpenVDB::openvdb TBB::tbb PNG::PNG ZLIB::ZLIB ${SONOVOX_BLOSC_LIBRARY})
 target_include_directories(sonovox_volume PRIVATE ${NANOVDB_INCLUDE_DIR})
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gpu/CMakeLists.txt)
-  add_subdirectory(gpu)
-endif()
-
-# Later subsystems, each with its own CMakeLists.txt (library sonovox_<name>).
-sonovox_add_subsystem_dirs()
+# The stages above the volume, in build order (each links only the ones before it; docs/ARCHITECTURE.md).
+foreach(stage gpu mesh ultrasound rig session render)
+  add_subdirectory(${stage})
+endforeach()

@@ -1,10 +1,4 @@
-# Hosts of the engine. cli first; every other plugins/<name>/ with a CMakeLists.txt (capi, sim, python...)
-# is added when present.
-add_subdirectory(cli)
-if(SONOVOX_WITH_SUBSYSTEMS)
-  foreach(sub capi sim python)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-      add_subdirectory(${sub})
-    endif()
-  endforeach()
-endif()
+# Hosts of the engine: the CLI, the C ABI, the simulator window and the Python package.
+foreach(sub cli capi sim python)
+  add_subdirectory(${sub})
+endforeach()

@@ -11,17 +11,7 @@ target_compile_definitions(sonovox_test_common INTERFACE
   SONOVOX_CLI="$<TARGET_FILE:sonovox>")
 target_link_libraries(sonovox_test_common INTERFACE Catch2::Catch2WithMain)
 
-add_subdirectory(volume)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gpu/CMakeLists.txt AND TARGET sonovox_gpu)
-  add_subdirectory(gpu)
-endif()
-add_subdirectory(cli)
-sonovox_add_subsystem_dirs()
-# Hosts' tests (C ABI, Python package) when their folders exist.
-if(SONOVOX_WITH_SUBSYSTEMS)
-  foreach(sub capi python robust)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-      add_subdirectory(${sub})
-    endif()
-  endforeach()
-endif()
+# One folder per stage, then the hosts' tests (C ABI, Python package, robustness, the installed tree and .deb).
+foreach(sub volume gpu cli mesh ultrasound rig render capi python robust install)
+  add_subdirectory(${sub})
+endforeach()

@@ -6,7 +6,8 @@ Alternates `sonovox batch phantom --random N --seed S` (rest pose, identity mapp
 (256 lines x 1024 samples -> 512 x 512, image + labels PNGs written as `batch` writes them). Per run it reads the
 index's render_seconds and first_frame_seconds (the first frame carries each pipeline's first use: llvmpipe
 compiles a shader at its first dispatch) and reports the steady frames/s = (N - 1) / (render - first) and the
-first frame's seconds; medians over the runs and the posed/rest ratio on stdout as JSON.
+first frame's seconds; medians over the runs, the posed/rest ratio of the medians and the median of the
+per-round ratios (each round runs rest then posed back to back, so a load change hits both) on stdout as JSON.
 
   bench/batch/posed_vs_rest.py [--cli build/plugins/cli/sonovox] [--frames 20] [--runs 3] [--seed 7]
 """
@@ -53,6 +54,8 @@ def main():
     med = {k: {m: statistics.median(r[m] for r in v) for m in ("fps", "first_frame_s")} for k, v in runs.items()}
     print(json.dumps({"frames": a.frames, "runs": runs, "median": med,
                       "posed_over_rest_fps": med["posed"]["fps"] / med["rest"]["fps"],
+                      "posed_over_rest_fps_per_round": statistics.median(
+                          p["fps"] / r["fps"] for r, p in zip(runs["rest"], runs["posed"])),
                       "loadavg": os.getloadavg()}, indent=1))
 
 

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 #include <openvdb/tools/VolumeToMesh.h>
+#include <tbb/info.h>
 
 #include "sonovox/gpu/context.h"
 #include "sonovox/mesh/marching_cubes.h"
@@ -34,7 +35,8 @@ double since(std::chrono::steady_clock::time_point t0) {
 }
 
 // OpenVDB's peer: tools::volumeToMesh on the body mask as a float grid (1 inside, iso 0.5), same tree
-// topology as the label grid. The conversion is not timed.
+// topology as the label grid, on TBB's default arena (every core: the peer at its best). The conversion is
+// not timed.
 nlohmann::json openvdb_skin(const LabelVolume& body) {
   const LabelTree& labels = body.impl().grid->tree();
   openvdb::FloatTree::Ptr mask(new openvdb::FloatTree(labels, 0.0f, 1.0f, openvdb::TopologyCopy()));
@@ -46,7 +48,8 @@ nlohmann::json openvdb_skin(const LabelVolume& body) {
   const auto t0 = std::chrono::steady_clock::now();
   openvdb::tools::volumeToMesh(*grid, points, triangles, quads, 0.5, 0.0);
   const double s = since(t0);
-  return {{"seconds", s}, {"triangles", triangles.size() + 2 * quads.size()}, {"vertices", points.size()}};
+  return {{"seconds", s}, {"triangles", triangles.size() + 2 * quads.size()}, {"vertices", points.size()},
+          {"threads", tbb::info::default_concurrency()}};
 }
 
 nlohmann::json export_raw(const LabelVolume& body, const std::string& path) {

@@ -72,7 +72,9 @@ def skin_rounds(n):
           f"{med['mc-skin'] / med['flying-edges']:.2f}x; triangles {tri['mc-skin']:,} vs vtkFlyingEdges3D "
           f"{tri['flying-edges']:,} ({100 * (tri['mc-skin'] / tri['flying-edges'] - 1):+.3f} %), "
           f"OpenVDB {tri['openvdb-skin']:,}; peak RSS MiB {rounds[0]['mc-skin']['peak_rss_bytes'] / 2**20:,.0f} / "
-          f"{rounds[0]['openvdb-skin']['peak_rss_bytes'] / 2**20:,.0f} / {rounds[0]['flying-edges']['peak_rss_bytes'] / 2**20:,.0f}")
+          f"{rounds[0]['openvdb-skin']['peak_rss_bytes'] / 2**20:,.0f} / {rounds[0]['flying-edges']['peak_rss_bytes'] / 2**20:,.0f}; "
+          f"OpenVDB on TBB with {rounds[0]['openvdb-skin'].get('threads')} threads, vtkFlyingEdges3D on "
+          f"{rounds[0]['flying-edges'].get('smp_backend')} with {rounds[0]['flying-edges'].get('threads')} threads")
 
 
 def all_rounds(n):
@@ -89,7 +91,8 @@ def all_rounds(n):
     print(f"\nsonovox / vtkSurfaceNets3D: {med['mc-all'] / med['surface-nets']:.2f}x (medians; per-round ratios "
           f"{ratios[0]:.2f}-{ratios[-1]:.2f}x); triangles {rounds[0]['mc-all']['triangles']:,} vs "
           f"{rounds[0]['surface-nets']['triangles']:,}; peak RSS MiB {rounds[0]['mc-all']['peak_rss_bytes'] / 2**20:,.0f} / "
-          f"{rounds[0]['surface-nets']['peak_rss_bytes'] / 2**20:,.0f}")
+          f"{rounds[0]['surface-nets']['peak_rss_bytes'] / 2**20:,.0f}; vtkSurfaceNets3D on "
+          f"{rounds[0]['surface-nets'].get('smp_backend')} with {rounds[0]['surface-nets'].get('threads')} threads")
 
 
 if a.skin_rounds:
@@ -134,6 +137,11 @@ row("sonovox mc all tissues (GPU)", "mc-all", "surface-nets")
 row("sonovox mc skin (CPU reference)", "mc-cpu-skin", "flying-edges")
 row("sonovox greedy all labels", "greedy-all")
 row("sonovox raw cube faces, count", "cubes-count")
-row("vtkFlyingEdges3D skin (1 thread)", "flying-edges")
-row("vtkSurfaceNets3D all labels", "surface-nets")
-row("OpenVDB volumeToMesh skin", "openvdb-skin")
+def threads(r):
+    x = res.get(r, {})
+    return f"{x.get('smp_backend', 'TBB')}, {x.get('threads', '?')} threads"
+
+
+row(f"vtkFlyingEdges3D skin ({threads('flying-edges')})", "flying-edges")
+row(f"vtkSurfaceNets3D all labels ({threads('surface-nets')})", "surface-nets")
+row(f"OpenVDB volumeToMesh skin ({threads('openvdb-skin')})", "openvdb-skin")

@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
 """VTK's peers for bench/mesh/bench_mesh.py, one per process (peak RSS is its own):
-    vtk_peers.py flying-edges RAW DX DY DZ   vtkFlyingEdges3D, iso 0.5 on the 0/1 body mask, one thread
+    vtk_peers.py flying-edges RAW DX DY DZ   vtkFlyingEdges3D, iso 0.5 on the 0/1 body mask
     vtk_peers.py surface-nets RAW DX DY DZ   vtkSurfaceNets3D over every label present (triangles)
 RAW is bench_mesh's export-raw (dense uint8 labels, x fastest, padded by one voxel). Prints JSON.
+The peers run at their best: vtkSMPTools on its fastest threaded backend present in the wheel (STDThread,
+else TBB, else OpenMP) with every core of the machine; the backend and thread count are in the JSON.
 VTK comes from the PyPI wheel for the benchmark only; it is not a dependency of sonovox."""
 import json
+import os
 import resource
 import sys
 import time
@@ -18,6 +21,19 @@ labels = np.fromfile(raw, dtype=np.uint8)
 assert labels.size == dims[0] * dims[1] * dims[2], "raw size does not match dims"
 
 
+def best_smp_backend():
+    """The first threaded vtkSMPTools backend this VTK build has, with all cores; 'Sequential' if none."""
+    for name in ("STDThread", "TBB", "OpenMP"):
+        if vtk.vtkSMPTools.SetBackend(name) and vtk.vtkSMPTools.GetBackend() == name:
+            vtk.vtkSMPTools.Initialize(os.cpu_count() or 1)
+            return name
+    vtk.vtkSMPTools.SetBackend("Sequential")
+    return "Sequential"
+
+
+backend = best_smp_backend()
+
+
 def image(values):
     img = vtk.vtkImageData()
     img.SetDimensions(*dims)
@@ -26,7 +42,6 @@ def image(values):
 
 
 if kind == "flying-edges":
-    vtk.vtkSMPTools.SetBackend("Sequential")
     mask = (labels != 0).astype(np.uint8)
     alg = vtk.vtkFlyingEdges3D()
     alg.SetInputData(image(mask))
@@ -47,5 +62,5 @@ seconds = time.perf_counter() - t0
 out = alg.GetOutput()
 print(json.dumps({"run": kind, "seconds": seconds, "triangles": out.GetNumberOfPolys(),
                   "vertices": out.GetNumberOfPoints(), "vtk": vtk.vtkVersion.GetVTKVersion(),
-                  "threads": 1 if kind == "flying-edges" else vtk.vtkSMPTools.GetEstimatedNumberOfThreads(),
+                  "smp_backend": backend, "threads": vtk.vtkSMPTools.GetEstimatedNumberOfThreads(),
                   "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}))

@@ -5,7 +5,7 @@ if(NOT TARGET sonovox_rig OR NOT TARGET sonovox_ultrasound)
 endif()
 add_executable(soak soak.cpp vk_census.cpp)
 target_include_directories(soak PRIVATE ${CMAKE_SOURCE_DIR}/engine)
-target_link_libraries(soak PRIVATE sonovox_rig sonovox_ultrasound sonovox_gpu nlohmann_json::nlohmann_json
+target_link_libraries(soak PRIVATE sonovox_session sonovox_rig sonovox_ultrasound sonovox_gpu nlohmann_json::nlohmann_json
                                    Vulkan::Vulkan ${CMAKE_DL_LIBS})
 if(SONOVOX_BUILD_TESTS)
   set(_soak_args --calls 150 --warmup 50)

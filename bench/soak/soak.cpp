@@ -26,6 +26,7 @@
 
 #include "sonovox/gpu/gpu.h"
 #include "sonovox/rig/mapping.h"
+#include "sonovox/session/scan_session.h"
 #include "sonovox/rig/posed_body.h"
 #include "sonovox/ultrasound/scanner.h"
 #include "sonovox/volume/phantom.h"

@@ -19,9 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sonovox/ultrasound/scanner.h"
-#ifdef SONOVOX_HAVE_RIG
 #include "sonovox/rig/posed_body.h"
-#endif
 #include "sonovox/volume/phantom.h"
 
 using namespace sonovox;
@@ -60,7 +58,6 @@ int main(int argc, char** argv) {
   std::shared_ptr<TranslationMapping> mapping = std::move(*moved);
   auto identity = std::make_shared<IdentityMapping>();
   int mode_count = 2;
-#ifdef SONOVOX_HAVE_RIG
   auto rig = load_rig_spec("phantom");
   if (!rig) { std::cerr << rig.error().message << "\n"; return 1; }
   PosedBodyOptions posed_options;
@@ -73,7 +70,6 @@ int main(int argc, char** argv) {
   if (!rig_map) { std::cerr << rig_map.error().message << "\n"; return 1; }
   std::shared_ptr<RigPointMapping> rig_mapping = std::move(*rig_map);
   mode_count = 3;
-#endif
 
   const ProbePlacement base{.position_mm = {118, -70, 1150}, .beam = {-1, 0, 0}, .lateral = {0, 0, 1}};
   struct Mode { std::string name; std::vector<double> wall_ms; std::map<std::string, std::vector<double>> stage_ms; };
@@ -84,7 +80,6 @@ int main(int argc, char** argv) {
       at.position_mm.z += 0.2 * f;  // sweeping
       const auto t0 = std::chrono::steady_clock::now();
       if (m == 2) {
-#ifdef SONOVOX_HAVE_RIG
         if (Status st = posed->set_pose(*pose, {.phase = f / 120.0, .model = BreathModel::OrganMotion}); !st) {
           std::cerr << st.error().message << "\n";
           return 1;
@@ -93,7 +88,6 @@ int main(int argc, char** argv) {
         if (!mapper) { std::cerr << mapper.error().message << "\n"; return 1; }
         if (Status st = rig_mapping->set(*mapper); !st) { std::cerr << st.error().message << "\n"; return 1; }
         scanner->set_mapping(rig_mapping);
-#endif
       } else if (m == 1) {
         mapping->offset_mm = {0.0, 0.0, 8.0 * std::sin(2 * 3.14159265 * f / 60.0)};  // 2 s breath at 30 fps
         scanner->set_mapping(mapping);

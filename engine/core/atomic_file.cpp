@@ -1,4 +1,4 @@
-#include "core/atomic_file.h"
+#include "sonovox/atomic_file.h"
 
 #include <unistd.h>
 

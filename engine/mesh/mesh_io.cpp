@@ -14,7 +14,7 @@
 
 #include <glm/common.hpp>
 
-#include "core/atomic_file.h"
+#include "sonovox/atomic_file.h"
 #include "mesh/mesh_internal.h"
 
 namespace sonovox {

@@ -16,8 +16,28 @@ bool default_layer_visible(const std::string& name) {
   return !(name.size() > 8 && name.compare(name.size() - 8, 8, "Internal") == 0);
 }
 
-Result<BodyScene> BodyScene::create(gpu::Context& ctx, const LabelVolume& body, const BodySceneDesc& desc) {
+namespace {
+
+// The decimated mesh and, with a display body, each display vertex's owner (its representative's).
+DecimatedMesh decimate_for_display(const SurfaceMesh& full, size_t budget, const DisplayBody* display,
+                                   std::vector<int>& owners) {
+  owners.clear();
+  const std::vector<int> full_owners = display ? display->vertex_owners(full) : std::vector<int>{};
+  DecimatedMesh d = decimate_clustered(full, cell_for_triangle_budget(full, budget), full_owners);
+  if (display) {
+    owners.resize(d.representative.size());
+    for (size_t v = 0; v < owners.size(); ++v) owners[v] = full_owners[d.representative[v]];
+  }
+  smooth_normals(d.mesh, kDisplayNormalPasses);
+  return d;
+}
+
+}  // namespace
+
+Result<BodyScene> BodyScene::create(gpu::Context& ctx, const LabelVolume& source, const BodySceneDesc& desc) {
+  const LabelVolume& body = desc.display ? desc.display->volume() : source;
   BodyScene s;
+  s.display_ = desc.display;
   auto mesh = [&](const LayerSelection& sel) -> Result<MeshSet> {
     return desc.cpu ? marching_cubes_cpu(body, {.selection = sel}) : marching_cubes_gpu(ctx, body, {.selection = sel});
   };
@@ -34,8 +54,7 @@ Result<BodyScene> BodyScene::create(gpu::Context& ctx, const LabelVolume& body, 
     s.lo_ = glm::min(s.lo_, glm::dvec3(p));
     s.hi_ = glm::max(s.hi_, glm::dvec3(p));
   }
-  s.skin_rest_ = decimate_clustered(full, cell_for_triangle_budget(full, desc.skin_triangle_budget));
-  smooth_normals(s.skin_rest_.mesh, kDisplayNormalPasses);
+  s.skin_rest_ = decimate_for_display(full, desc.skin_triangle_budget, desc.display, s.skin_owners_);
   auto gm = GpuMesh::upload(ctx, s.skin_rest_.mesh);
   if (!gm) return gm.error();
   s.skin_ = std::move(*gm);
@@ -45,9 +64,9 @@ Result<BodyScene> BodyScene::create(gpu::Context& ctx, const LabelVolume& body, 
     name_layers(*set, body.tissues());
     for (const SurfaceMesh& layer : set->layers) {
       if (layer.triangle_count() == 0) continue;
-      DecimatedMesh d = decimate_clustered(layer, cell_for_triangle_budget(layer, desc.tissue_triangle_budget));
+      std::vector<int> owners;
+      DecimatedMesh d = decimate_for_display(layer, desc.tissue_triangle_budget, desc.display, owners);
       if (d.mesh.triangle_count() == 0) continue;
-      smooth_normals(d.mesh, kDisplayNormalPasses);
       auto lm = GpuMesh::upload(ctx, d.mesh);
       if (!lm) return lm.error();
       BodyLayer bl;
@@ -57,6 +76,7 @@ Result<BodyScene> BodyScene::create(gpu::Context& ctx, const LabelVolume& body, 
       bl.visible = default_layer_visible(bl.name);
       bl.mesh = std::move(*lm);
       bl.rest = d.mesh;
+      bl.owners = std::move(owners);
       s.layers_.push_back(std::move(bl));
     }
   }

@@ -57,7 +57,7 @@ Result<GpuMesh> GpuMesh::upload(gpu::Context& ctx, const SurfaceMesh& mesh) {
   return upload(ctx, mesh.positions_mm, mesh.normals, mesh.indices, mesh.name.empty() ? nullptr : mesh.name.c_str());
 }
 
-DecimatedMesh decimate_clustered(const SurfaceMesh& in, double cell_mm) {
+DecimatedMesh decimate_clustered(const SurfaceMesh& in, double cell_mm, const std::vector<int>& parts) {
   DecimatedMesh out;
   out.mesh.label = in.label;
   out.mesh.name = in.name;
@@ -68,9 +68,13 @@ DecimatedMesh decimate_clustered(const SurfaceMesh& in, double cell_mm) {
     for (size_t i = 0; i < in.positions_mm.size(); ++i) out.representative[i] = uint32_t(i);
     return out;
   }
-  auto key_of = [cell_mm](const glm::vec3& p) {
-    const auto c = [cell_mm](float v) { return uint64_t(int64_t(std::floor(v / cell_mm)) + (1 << 20)) & 0x1fffff; };
-    return c(p.x) | (c(p.y) << 21) | (c(p.z) << 42);
+  // 19 bits per axis (+-262k cells) and 7 for the part (owner + 1 of at most 64 joints; 0: none).
+  const bool by_part = parts.size() == in.positions_mm.size();
+  auto key_of = [&](size_t i) {
+    const glm::vec3& p = in.positions_mm[i];
+    const auto c = [cell_mm](float v) { return uint64_t(int64_t(std::floor(v / cell_mm)) + (1 << 18)) & 0x7ffff; };
+    const uint64_t part = by_part ? uint64_t(std::clamp(parts[i] + 1, 0, 127)) : 0;
+    return c(p.x) | (c(p.y) << 19) | (c(p.z) << 38) | (part << 57);
   };
   std::unordered_map<uint64_t, uint32_t> cell_index;
   cell_index.reserve(in.positions_mm.size() / 2);
@@ -78,7 +82,7 @@ DecimatedMesh decimate_clustered(const SurfaceMesh& in, double cell_mm) {
   std::vector<glm::dvec3> sum;
   std::vector<uint32_t> count;
   for (size_t i = 0; i < in.positions_mm.size(); ++i) {
-    auto [it, inserted] = cell_index.try_emplace(key_of(in.positions_mm[i]), uint32_t(sum.size()));
+    auto [it, inserted] = cell_index.try_emplace(key_of(i), uint32_t(sum.size()));
     if (inserted) {
       sum.emplace_back(0.0);
       count.push_back(0);

@@ -113,11 +113,22 @@ Result<PosedScene> PosedScene::create(gpu::Context& ctx, const BodyScene& meshes
                                       const PosedSceneDesc& desc) {
   auto impl = std::make_unique<Impl>();
   impl->method = desc.method;
-  auto rest_skin = posed.skin();
-  if (!rest_skin) return rest_skin.error();
+  // From a display body: each vertex's owner, weights diffused over the display mesh (as display_layers).
+  const DisplayBody* cut = meshes.display();
+  auto owner_weights = [&](const SurfaceMesh& m, const std::vector<int>& owners) {
+    SkinInfluences inf = cut->influences(owners, m.positions_mm);
+    smooth_influences(m, inf, kDisplayWeightRadiusMm);
+    return inf;
+  };
   SkinnedMesh display;
   display.mesh = meshes.skin_rest().mesh;
-  display.influences = internal::nearest_vertex_influences(**rest_skin, display.mesh.positions_mm);
+  if (cut) {
+    display.influences = owner_weights(display.mesh, meshes.skin_owners());
+  } else {
+    auto rest_skin = posed.skin();
+    if (!rest_skin) return rest_skin.error();
+    display.influences = internal::nearest_vertex_influences(**rest_skin, display.mesh.positions_mm);
+  }
   auto skinner = GpuSkinner::create(ctx, display);
   if (!skinner) return skinner.error();
   impl->skin.emplace(std::move(*skinner));
@@ -125,7 +136,13 @@ Result<PosedScene> PosedScene::create(gpu::Context& ctx, const BodyScene& meshes
   if (desc.tissues && !meshes.layers().empty()) {
     SkinnedMesh all;
     std::vector<std::vector<uint32_t>> layer_idx;
+    SkinInfluences owned;  // from a display body: per layer, then concatenated
     for (const BodyLayer& l : meshes.layers()) {
+      if (cut) {
+        const SkinInfluences w = owner_weights(l.rest, l.owners);
+        owned.joints.insert(owned.joints.end(), w.joints.begin(), w.joints.end());
+        owned.weights.insert(owned.weights.end(), w.weights.begin(), w.weights.end());
+      }
       const uint32_t base = uint32_t(all.mesh.positions_mm.size());
       all.mesh.positions_mm.insert(all.mesh.positions_mm.end(), l.rest.positions_mm.begin(), l.rest.positions_mm.end());
       all.mesh.normals.insert(all.mesh.normals.end(), l.rest.normals.begin(), l.rest.normals.end());
@@ -134,7 +151,7 @@ Result<PosedScene> PosedScene::create(gpu::Context& ctx, const BodyScene& meshes
       all.mesh.indices.insert(all.mesh.indices.end(), idx.begin(), idx.end());
       layer_idx.push_back(std::move(idx));
     }
-    all.influences = internal::field_influences(posed.field(), all.mesh.positions_mm);
+    all.influences = cut ? std::move(owned) : internal::field_influences(posed.field(), all.mesh.positions_mm);
     auto ts = GpuSkinner::create(ctx, all);
     if (!ts) return ts.error();
     impl->tissues.emplace(std::move(*ts));
@@ -194,6 +211,12 @@ Status PosedScene::posed_bounds(glm::dvec3& lo, glm::dvec3& hi) const {
     hi = glm::max(hi, glm::dvec3(p));
   }
   return ok_status();
+}
+
+Result<std::vector<glm::vec3>> PosedScene::posed_skin_positions() const {
+  auto posed = impl_->skin->read_back();
+  if (!posed) return posed.error();
+  return std::move(posed->positions_mm);
 }
 
 bool PosedScene::skins_tissues() const { return impl_->tissues.has_value(); }

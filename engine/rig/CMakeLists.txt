@@ -17,7 +17,7 @@ target_include_directories(sonovox_rig
   PUBLIC ${SONOVOX_RIG_ROOT}/engine/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${SONOVOX_RIG_ROOT}/engine ${NANOVDB_INCLUDE_DIR})
 target_link_libraries(sonovox_rig
-  PUBLIC sonovox_mesh sonovox_volume sonovox_gpu sonovox_ultrasound glm::glm
+  PUBLIC sonovox_mesh sonovox_volume sonovox_gpu glm::glm
   PRIVATE sonovox_rig_shaders sonovox_core sonovox_assets OpenVDB::openvdb TBB::tbb TinyGLTF::TinyGLTF
           nlohmann_json::nlohmann_json Qhull::qhull_r)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

@@ -15,7 +15,7 @@
 #define TINYGLTF_NO_EXTERNAL_IMAGE
 #include <tiny_gltf.h>
 
-#include "core/atomic_file.h"
+#include "sonovox/atomic_file.h"
 #include "rig_core_math.h"
 
 namespace sonovox {

@@ -309,28 +309,4 @@ std::optional<glm::dvec3> RestMapper::map(const glm::dvec3& p) const {
   return glm::dvec3(m.joints[size_t(joint)].inverse * glm::dvec4(p, 1.0));
 }
 
-Result<ProbePlacement> snap_to_posed_skin(const RestMapper& mapper, const LabelVolume& body,
-                                          const ProbePlacement& placement, double search_mm) {
-  if (Status st = validate(placement); !st) return st.error();
-  const ProbeFrame f = make_probe_frame(placement);
-  auto is_body = [&](const glm::dvec3& p) {
-    const auto q = mapper.map(p);
-    return q && body.label_at_world(*q) != 0;
-  };
-  const double step = 0.5 * body.voxel_mm();
-  const bool inside = is_body(f.position_mm);
-  // In air: walk into the body to the first body point. Inside: walk back out to the last one.
-  const double dir = inside ? -1.0 : 1.0;
-  for (double t = step; t <= search_mm; t += step) {
-    const glm::dvec3 p = f.position_mm + dir * t * f.beam;
-    if (is_body(p) != inside) {
-      ProbePlacement out = placement;
-      out.position_mm = inside ? p + step * f.beam : p;
-      return out;
-    }
-  }
-  return fail(ErrorCode::NotFound, "snap to skin: no posed skin within ", search_mm, " mm along the beam from (",
-              f.position_mm.x, ", ", f.position_mm.y, ", ", f.position_mm.z, ")");
-}
-
 }  // namespace sonovox

@@ -22,6 +22,17 @@
 namespace sonovox {
 namespace rig_internal {
 
+std::vector<bool> trunk_chain(const Skeleton& skeleton) {
+  const std::vector<glm::dmat4> world = skeleton.rest_world();
+  const double mid_y = world[0][3].y;
+  std::vector<bool> trunk(skeleton.joints.size(), false);
+  for (size_t j = 0; j < skeleton.joints.size(); ++j) {
+    const int p = skeleton.joints[j].parent;  // parents come first
+    trunk[j] = std::abs(world[j][3].y - mid_y) < kAxialMidlineMm && (p < 0 || trunk[size_t(p)]);
+  }
+  return trunk;
+}
+
 std::vector<Segment> bone_segments(const Skeleton& skeleton) {
   const std::vector<glm::dmat4> world = skeleton.rest_world();
   const int n = int(skeleton.joints.size());
@@ -40,9 +51,12 @@ std::vector<Segment> bone_segments(const Skeleton& skeleton) {
     segs.push_back({head(j), head(j) + 0.5 * d, j});
   }
   const double mid_y = head(0).y;
+  auto near_midline = [&](const glm::dvec3& q) { return std::abs(q.y - mid_y) < kAxialMidlineMm; };
+  const std::vector<bool> trunk = trunk_chain(skeleton);
   for (Segment& s : segs) {
-    if (std::abs(s.a.y - mid_y) < kAxialMidlineMm && std::abs(s.b.y - mid_y) < kAxialMidlineMm)
-      s.seed_reach = kAxialSeedReach;
+    if (near_midline(s.a) && near_midline(s.b) && trunk[size_t(s.joint)]) s.seed_reach = kAxialSeedReach;
+    const double r = skeleton.joints[size_t(s.joint)].radius_mm;
+    s.reach_mm = r > 0 ? kSeedRadii * r : std::numeric_limits<double>::infinity();
   }
   return segs;
 }
@@ -220,8 +234,12 @@ Result<OwnershipField> OwnershipField::build(const LabelVolume& body, const Skel
           const size_t idx = grid.index(cx, cy, cz);
           grid.cls[idx] = any_skin ? kSkin : any_bone ? kBone : kBody;
           if (grid.cls[idx] == kBone) {
+            // A bone voxel seeds its segment only within the segment's reach; farther ones (the pubic
+            // bone under a hand resting on the groin, nearer to the finger stub than to the pelvis) are
+            // owned by the propagation below, through the inside, from the nearest seed.
             const glm::dvec3 p = origin + vox * glm::dvec3(cx, cy, cz);
-            owner[idx] = uint8_t(segs[size_t(seed_segment(segs, p))].joint + 1);
+            const Segment& seg = segs[size_t(seed_segment(segs, p))];
+            if (segment_distance(seg, p) <= seg.reach_mm) owner[idx] = uint8_t(seg.joint + 1);
           }
         }
   });

@@ -52,6 +52,7 @@ struct PosedBody::Impl {
   PosedBodyOptions options;
   std::optional<OwnershipField> field;
   std::optional<SkinnedMesh> skin;
+  std::optional<DisplayBody> display;
   Pose pose;
   BreathState breath;
   Deformation deformation;
@@ -112,6 +113,16 @@ Result<const SkinnedMesh*> PosedBody::skin() {
   return &*m.skin;
 }
 
+Result<const DisplayBody*> PosedBody::display() {
+  Impl& m = *impl_;
+  if (!m.display) {
+    auto d = DisplayBody::create(*m.body, *m.field);
+    if (!d) return d.error();
+    m.display.emplace(std::move(*d));
+  }
+  return &*m.display;
+}
+
 Result<RestMapper> PosedBody::mapper(MappingMode mode) {
   const SkinnedMesh* skin_mesh = nullptr;
   if (mode == MappingMode::Hull) {
@@ -123,6 +134,38 @@ Result<RestMapper> PosedBody::mapper(MappingMode mode) {
                               impl_->map_rest);
   if (m) impl_->map_rest = m->rest_data();
   return m;
+}
+
+Result<std::vector<SkinnedMesh>> display_layers(PosedBody& posed, bool tissues) {
+  auto display = posed.display();
+  if (!display) return display.error();
+  const LabelVolume& volume = (*display)->volume();
+  std::vector<SkinnedMesh> out;
+  if (posed.rig().skin) {
+    out.push_back(*posed.rig().skin);
+  } else {
+    auto skin = marching_cubes_cpu(volume, {.selection = LayerSelection::skin_only()});
+    if (!skin) return skin.error();
+    if (skin->layers.empty() || skin->layers[0].positions_mm.empty())
+      return fail(ErrorCode::InvalidArgument, "the body has no skin surface (all air)");
+    SkinnedMesh s;
+    s.mesh = std::move(skin->layers[0]);
+    s.influences = (*display)->influences(s.mesh);
+    smooth_influences(s.mesh, s.influences, kDisplayWeightRadiusMm);
+    out.push_back(std::move(s));
+  }
+  if (!tissues) return out;
+  auto set = marching_cubes_cpu(volume, {.selection = LayerSelection::all_labels()});
+  if (!set) return set.error();
+  for (SurfaceMesh& layer : set->layers) {
+    if (layer.positions_mm.empty()) continue;
+    SkinnedMesh s;
+    s.influences = (*display)->influences(layer);
+    smooth_influences(layer, s.influences, kDisplayWeightRadiusMm);
+    s.mesh = std::move(layer);
+    out.push_back(std::move(s));
+  }
+  return out;
 }
 
 }  // namespace sonovox

@@ -38,10 +38,19 @@ struct Segment {
   // neck, head) count 1/kAxialSeedReach as much, so the ribs, pelvis and scapulae stay with the trunk even
   // where a hanging arm's bone is nearer to them than the spine (the arm would otherwise carry them off).
   double seed_reach = 1.0;
+  // A bone voxel whose seed_segment is farther than this (kSeedRadii x the joint's radius) seeds nothing:
+  // the propagation through the inside gives it the owner of the nearest seed instead.
+  double reach_mm = 0.0;
 };
 inline constexpr double kAxialSeedReach = 3.0;
-inline constexpr double kAxialMidlineMm = 60.0;  // |y - root y| below this at both ends: axial
-// Index of the segment that seeds bone voxel p: nearest by distance / seed_reach.
+// |y - root y| below this at both ends, and at the head of every joint from the root down: axial (so a
+// hand or finger stub that crosses the midline is not).
+inline constexpr double kAxialMidlineMm = 60.0;
+inline constexpr double kSeedRadii = 2.0;
+// Per joint: on the trunk chain (its head and every head above it within kAxialMidlineMm of the root's
+// midline: pelvis, spine, chest, neck, head, clavicles).
+std::vector<bool> trunk_chain(const Skeleton& skeleton);
+// Index of the segment nearest to bone voxel p by distance / seed_reach.
 int seed_segment(const std::vector<Segment>& segments, const glm::dvec3& p);
 std::vector<Segment> bone_segments(const Skeleton& skeleton);
 // Index into `segments` of the one nearest to p (ties: the first).

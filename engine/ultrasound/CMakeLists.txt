@@ -11,7 +11,7 @@ add_library(sonovox_ultrasound STATIC
   frame_io.cpp)
 target_include_directories(sonovox_ultrasound
   PUBLIC ${SONOVOX_US_ROOT}/engine/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${SONOVOX_US_ROOT}/engine)  # engine/core/atomic_file.h
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sonovox_ultrasound
   PUBLIC sonovox_gpu sonovox_volume glm::glm
   PRIVATE sonovox_ultrasound_shaders sonovox_core)

@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/atomic_file.h"
+#include "sonovox/atomic_file.h"
 #include "sonovox/volume/png_stack.h"
 
 namespace sonovox {

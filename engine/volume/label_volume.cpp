@@ -218,6 +218,30 @@ uint8_t LabelVolume::label_at_world(const glm::dvec3& p_mm) const {
   return label_at(glm::ivec3(ijk));
 }
 
+void LabelVolume::read_box(const IndexBox& box, uint8_t* out) const {
+  if (box.empty()) return;
+  const glm::ivec3 d = box.dims();
+  const LabelTree& tree = impl_->grid->tree();
+  tbb::parallel_for(tbb::blocked_range<int>(0, d.z), [&](const tbb::blocked_range<int>& zr) {
+    openvdb::tree::ValueAccessor<const LabelTree> acc(tree);
+    for (int z = zr.begin(); z < zr.end(); ++z)
+      for (int y = 0; y < d.y; ++y) {
+        uint8_t* row = out + size_t(d.x) * (size_t(y) + size_t(d.y) * size_t(z));
+        for (int x = 0; x < d.x; ++x)
+          row[x] = acc.getValue(openvdb::Coord(box.min.x + x, box.min.y + y, box.min.z + z));
+      }
+  });
+}
+
+struct LabelVolume::Reader::Impl {
+  openvdb::tree::ValueAccessor<const LabelTree> acc;
+};
+LabelVolume::Reader::Reader(const LabelVolume& volume)
+    : impl_(std::make_unique<Impl>(Impl{openvdb::tree::ValueAccessor<const LabelTree>(volume.impl().grid->tree())})) {}
+LabelVolume::Reader::Reader(Reader&&) noexcept = default;
+LabelVolume::Reader::~Reader() = default;
+uint8_t LabelVolume::Reader::at(const glm::ivec3& ijk) { return impl_->acc.getValue(openvdb::Coord(ijk.x, ijk.y, ijk.z)); }
+
 IndexBox LabelVolume::active_bbox() const {
   openvdb::CoordBBox box;
   if (!impl_->grid->tree().evalActiveVoxelBoundingBox(box)) return {};

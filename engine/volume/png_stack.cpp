@@ -12,7 +12,7 @@
 #include <memory>
 #include <optional>
 
-#include "core/atomic_file.h"
+#include "sonovox/atomic_file.h"
 #include "core/host_memory.h"
 
 namespace fs = std::filesystem;

@@ -7,7 +7,7 @@
 
 #include <openvdb/io/File.h>
 
-#include "core/atomic_file.h"
+#include "sonovox/atomic_file.h"
 #include "volume/label_grid.h"
 #include "volume/vdb_layout.h"
 

@@ -13,7 +13,14 @@ set_target_properties(libsonovox PROPERTIES
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sonovox.map)
-target_include_directories(libsonovox PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+# Installed: soname libsonovox.so.MAJOR, exported as sonovox::sonovox (cmake/SonovoxInstall.cmake). A wheel's
+# private copy (scikit-build-core, SKBUILD) is one plain libsonovox.so loaded by path.
+if(NOT SKBUILD)
+  set_target_properties(libsonovox PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+endif()
+set_target_properties(libsonovox PROPERTIES EXPORT_NAME sonovox)
+add_library(sonovox::sonovox ALIAS libsonovox)
+target_include_directories(libsonovox PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${SONOVOX_CAPI_ROOT}/engine/include)
 target_compile_definitions(libsonovox PRIVATE SONOVOX_CAPI_BUILD
   SONOVOX_VERSION_MAJOR=${PROJECT_VERSION_MAJOR} SONOVOX_VERSION_MINOR=${PROJECT_VERSION_MINOR}
@@ -26,20 +33,5 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(libsonovox PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 endif()
 
-# The rig lands piece by piece: wire what exists (plugins/capi/capi_rig.cpp returns SVX_ERROR_UNSUPPORTED,
-# naming the missing piece, for the rest). SONOVOX_CAPI_RIG=OFF builds the C ABI without the rig.
-option(SONOVOX_CAPI_RIG "Link the rig (poses, breathing, mapping) into libsonovox when engine/rig builds" ON)
-set(_rig_defs)
-if(SONOVOX_CAPI_RIG AND TARGET sonovox_rig)
-  target_link_libraries(libsonovox PRIVATE sonovox_rig)
-  foreach(piece POSE:pose DEFORMATION:deformation POSED_BODY:posed_body)
-    string(REPLACE ":" ";" piece ${piece})
-    list(GET piece 0 def)
-    list(GET piece 1 file)
-    if(EXISTS ${SONOVOX_CAPI_ROOT}/engine/rig/${file}.cpp)
-      list(APPEND _rig_defs SVX_CAPI_HAVE_${def}=1)
-    endif()
-  endforeach()
-endif()
-target_compile_definitions(libsonovox PRIVATE ${_rig_defs})
-message(STATUS "libsonovox: rig pieces wired: ${_rig_defs}")
+# Poses, breathing and the posed -> rest mapping through the engine's scan session (capi_rig.cpp).
+target_link_libraries(libsonovox PRIVATE sonovox_session sonovox_rig)

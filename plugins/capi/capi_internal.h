@@ -18,6 +18,7 @@
 #include "sonovox/rig/skeleton.h"
 #include "sonovox/sonovox.h"
 #include "sonovox/ultrasound/probe.h"
+#include "sonovox/session/scan_session.h"
 #include "sonovox/ultrasound/scanner.h"
 #include "sonovox/volume/slice.h"
 #include "sonovox/volume/label_volume.h"
@@ -47,7 +48,7 @@ struct svx_simulator {
   svx_context* ctx = nullptr;
   svx_body* body = nullptr;
   svx_rig* rig = nullptr;
-  std::optional<sonovox::Scanner> scanner;
+  std::optional<sonovox::ScanSession> session;  // the scanner, and the posed body once one is asked for
   // Body state: the pose (rest when empty), the breathing phase and model, the posed -> rest mapping.
   sonovox::Pose pose;
   double breath_phase = 0.0;
@@ -61,10 +62,7 @@ struct svx_simulator {
   sonovox::gpu::Fence copy_fence;
   sonovox::gpu::Buffer copy_staging;
   bool copy_pending = false;
-  // The posed body (engine/rig PosedBody + the GPU mapping stage), made on first use (capi_rig.cpp).
-  struct RigState;
-  std::unique_ptr<RigState> rig_state;
-  bool rig_dirty = true;  // pose, breath or mapping changed since the mapping was last built
+  bool rig_dirty = true;  // pose, breath or mapping changed since the session was last posed (capi_rig.cpp)  // pose, breath or mapping changed since the mapping was last built
   svx_simulator();
   ~svx_simulator();
 };
@@ -148,8 +146,8 @@ svx_status to_placement(svx_context* ctx, const char* function, const svx_placem
                         bool& snap);
 svx_probe_desc from_probe(const ProbeDesc& p);
 
-// Rig state -> the scanner's mapping and the slice's point map (capi_rig.cpp). Ok with identity when the
-// body is in its rest pose; Unsupported naming the missing engine piece otherwise.
+// Rig state -> the session's pose and mapping, and the slice's point map (capi_rig.cpp); the identity when
+// the body is in its rest pose.
 bool at_rest(const svx_simulator& sim);
 Status apply_body_state(svx_simulator& sim);
 Status slice_point_map(svx_simulator& sim, PointMapFn& map);

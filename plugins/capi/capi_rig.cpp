@@ -1,27 +1,13 @@
-// C ABI: rigs, poses, breathing and the posed -> rest mapping, through engine/rig's PosedBody (the same
-// object the CLI and the simulator use).
-//
-// The rig subsystem lands piece by piece; plugins/capi/CMakeLists.txt defines SVX_CAPI_HAVE_POSE /
-// _DEFORMATION / _POSED_BODY when engine/rig/{pose,deformation,posed_body}.cpp exist (and the option
-// SONOVOX_CAPI_RIG is on). A call whose engine piece is not built validates its arguments and returns
-// SVX_ERROR_UNSUPPORTED naming the missing piece.
+// C ABI: rigs, poses, breathing and the posed -> rest mapping. The simulator's ScanSession (engine/session,
+// the same object the CLI and the simulator window drive) poses the body, builds the mapper and hands the
+// scanner the rig's mapping, or the identity at rest.
 #include "capi_internal.h"
 
-#if SVX_CAPI_HAVE_POSED_BODY
 #include "sonovox/rig/mapping.h"
 #include "sonovox/rig/posed_body.h"
-#endif
 
 namespace ci = sonovox::capi_internal;
 using namespace sonovox;
-
-struct svx_simulator::RigState {
-#if SVX_CAPI_HAVE_POSED_BODY
-  std::optional<PosedBody> posed;
-  std::shared_ptr<RigPointMapping> gpu_map;
-  std::optional<RestMapper> mapper;
-#endif
-};
 
 svx_simulator::svx_simulator() = default;
 svx_simulator::~svx_simulator() {
@@ -37,21 +23,20 @@ bool at_rest(const svx_simulator& sim) {
   return sim.rig == nullptr || (rest_pose && exhaled);
 }
 
-#if SVX_CAPI_HAVE_POSED_BODY
 namespace {
 
 MappingMode engine_mode(svx_mapping_mode m) {
   return m == SVX_MAPPING_SPHERE ? MappingMode::Sphere : m == SVX_MAPPING_HULL ? MappingMode::Hull : MappingMode::Inverse;
 }
 
-// Brings the PosedBody, the CPU mapper and the GPU mapping up to date with the simulator's state.
+// Brings the session's posed body, mapper and GPU mapping up to date with the simulator's state (the
+// posed body is made at the first posed or breathing call: its ownership field takes seconds).
 Status update_rig_state(svx_simulator& sim) {
-  if (!sim.rig_state) sim.rig_state = std::make_unique<svx_simulator::RigState>();
-  auto& r = *sim.rig_state;
-  if (!r.posed) {
+  ScanSession& session = *sim.session;
+  if (!session.has_rig()) {
     auto posed = PosedBody::create(sim.body->volume, sim.rig->rig);
     if (!posed) return posed.error();
-    r.posed.emplace(std::move(posed).value());
+    if (Status st = session.attach_rig(std::move(posed).value()); !st) return st;
     sim.rig_dirty = true;
   }
   if (!sim.rig_dirty) return ok_status();
@@ -64,73 +49,51 @@ Status update_rig_state(svx_simulator& sim) {
   breath.model = sim.breath_model == SVX_BREATH_BONE_SCALE ? BreathModel::BoneScale
                  : sim.breath_model == SVX_BREATH_NONE     ? BreathModel::None
                                                            : BreathModel::OrganMotion;
-  if (Status st = r.posed->set_pose(sim.pose, breath); !st) return st;
-  auto mapper = r.posed->mapper(engine_mode(sim.mapping));
-  if (!mapper) return mapper.error();
-  r.mapper.emplace(std::move(mapper).value());
-  if (!r.gpu_map) {
-    auto gpu_map = RigPointMapping::create(*sim.ctx->gpu, r.posed->field());
-    if (!gpu_map) return gpu_map.error();
-    r.gpu_map = std::shared_ptr<RigPointMapping>(std::move(gpu_map).value());
+  if (session.mapping_mode() != engine_mode(sim.mapping)) {
+    if (Status st = session.set_mapping_mode(engine_mode(sim.mapping)); !st) return st;
   }
-  if (Status st = r.gpu_map->set(*r.mapper); !st) return st;
+  if (Status st = session.set_pose(sim.pose, breath); !st) return st;
   sim.rig_dirty = false;
   return ok_status();
 }
 
 }  // namespace
-#endif
 
 Status apply_body_state(svx_simulator& sim) {
   if (at_rest(sim)) {
-    sim.scanner->set_mapping(nullptr);  // identity: rest == posed
+    // rest == posed: the identity (a session that was posed goes back to the rest pose)
+    if (sim.session->has_rig() && !sim.session->mapping_is_identity()) {
+      if (Status st = sim.session->set_pose(Pose{}, {}); !st) return st;
+      sim.rig_dirty = true;
+    }
     return ok_status();
   }
-#if SVX_CAPI_HAVE_POSED_BODY
-  if (Status st = update_rig_state(sim); !st) return st;
-  sim.scanner->set_mapping(sim.rig_state->gpu_map);
-  return ok_status();
-#else
-  return fail(ErrorCode::Unsupported, "posed or breathing scans need engine/rig's PosedBody and mapping "
-                                      "(engine/rig/posed_body.cpp), which this build of libsonovox does not have; "
-                                      "the rest pose (no pose, breath phase 0) scans today");
-#endif
+  return update_rig_state(sim);
 }
 
 Status slice_point_map(svx_simulator& sim, PointMapFn& map) {
   map = {};
   if (at_rest(sim)) return ok_status();
-#if SVX_CAPI_HAVE_POSED_BODY
   if (Status st = update_rig_state(sim); !st) return st;
-  const RestMapper* mapper = &*sim.rig_state->mapper;
-  map = [mapper](const glm::dvec3& p) {  // outside the body: far outside the grid (air)
-    const std::optional<glm::dvec3> q = mapper->map(p);
+  const ScanSession* session = &*sim.session;
+  if (session->mapping_is_identity()) return ok_status();
+  map = [session](const glm::dvec3& p) {  // outside the body: far outside the grid (air)
+    const std::optional<glm::dvec3> q = session->to_rest(p);
     return q ? *q : glm::dvec3(1e9);
   };
   return ok_status();
-#else
-  return fail(ErrorCode::Unsupported, "slices of a posed or breathing body need engine/rig's PosedBody "
-                                      "(engine/rig/posed_body.cpp), not in this build; the rest pose slices today");
-#endif
 }
 
 Result<ProbePlacement> snap_posed(svx_simulator& sim, const ProbePlacement& at, double search_mm) {
   if (at_rest(sim)) return snap_to_skin(sim.body->volume, at, search_mm);
-#if SVX_CAPI_HAVE_POSED_BODY
   if (Status st = update_rig_state(sim); !st) return st.error();
-  return snap_to_posed_skin(*sim.rig_state->mapper, sim.body->volume, at, search_mm);
-#else
-  PointMapFn map;
-  if (Status st = slice_point_map(sim, map); !st) return st.error();
-  return snap_to_skin(sim.body->volume, at, search_mm);
-#endif
+  return sim.session->snap_to_skin(at, search_mm);
 }
 
 }  // namespace sonovox::capi_internal
 
 namespace {
 
-#if SVX_CAPI_HAVE_POSE
 svx_status set_pose(svx_simulator* sim, const char* fn, Result<Pose> pose) {
   if (!pose) return ci::set_error(sim->ctx, ci::to_status(pose.error().code), std::string(fn) + ": " + pose.error().message);
   if (Status st = check_pose(sim->rig->rig.skeleton, *pose); !st) {
@@ -140,7 +103,6 @@ svx_status set_pose(svx_simulator* sim, const char* fn, Result<Pose> pose) {
   sim->rig_dirty = true;
   return SVX_OK;
 }
-#endif
 
 svx_status need_rig(svx_simulator* sim, const char* fn) {
   if (sim->rig != nullptr) return SVX_OK;
@@ -160,7 +122,6 @@ SVX_API svx_status svx_rig_load(svx_context* ctx, const char* path, svx_rig** ou
     if (out_rig == nullptr) return ci::null_arg(ctx, fn, "out_rig");
     *out_rig = nullptr;
     if (path == nullptr) return ci::null_arg(ctx, fn, "path");
-#if SVX_CAPI_HAVE_POSED_BODY
     auto rig = load_rig_spec(path);
     if (!rig) return ci::set_error(ctx, ci::to_status(rig.error().code), std::string(fn) + ": " + rig.error().message);
     auto h = std::make_unique<svx_rig>();
@@ -169,10 +130,6 @@ SVX_API svx_status svx_rig_load(svx_context* ctx, const char* path, svx_rig** ou
     *out_rig = h.release();
     ++ctx->live_handles;
     return SVX_OK;
-#else
-    return ci::set_error(ctx, SVX_ERROR_UNSUPPORTED,
-                         std::string(fn) + ": '" + path + "': this build has no rig loader (engine/rig/posed_body.cpp, gltf_io.cpp)");
-#endif
   });
 }
 
@@ -230,11 +187,7 @@ SVX_API svx_status svx_simulator_set_pose_json(svx_simulator* sim, const char* j
       sim->rig_dirty = true;
       return SVX_OK;
     }
-#if SVX_CAPI_HAVE_POSE
     return set_pose(sim, fn, parse_pose_json(json, "pose JSON"));
-#else
-    return ci::set_error(sim->ctx, SVX_ERROR_UNSUPPORTED, std::string(fn) + ": this build has no pose parser (engine/rig/pose.cpp)");
-#endif
   });
 }
 
@@ -248,16 +201,7 @@ SVX_API svx_status svx_simulator_set_pose_file(svx_simulator* sim, const char* p
       sim->rig_dirty = true;
       return SVX_OK;
     }
-#if SVX_CAPI_HAVE_POSE
-#if SVX_CAPI_HAVE_POSED_BODY
     return set_pose(sim, fn, load_pose_spec(path));  // a path or a shipped pose's name
-#else
-    return set_pose(sim, fn, load_pose(path));
-#endif
-#else
-    return ci::set_error(sim->ctx, SVX_ERROR_UNSUPPORTED,
-                         std::string(fn) + ": '" + path + "': this build has no pose loader (engine/rig/pose.cpp)");
-#endif
   });
 }
 

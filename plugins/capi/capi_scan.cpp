@@ -161,7 +161,7 @@ svx_status scan_common(svx_simulator* sim, const char* fn, const svx_probe_desc*
     if (!snapped) return ci::set_error(ctx, ci::to_status(snapped.error().code), std::string(fn) + ": " + snapped.error().message);
     at = *snapped;
   }
-  auto f = sim->scanner->scan(probe, at, {.read_envelope = out.envelope != nullptr});
+  auto f = sim->session->scan(probe, at, {.read_envelope = out.envelope != nullptr});
   if (!f) return ci::set_error(ctx, ci::to_status(f.error().code), std::string(fn) + ": " + f.error().message);
   frame = std::move(f).value();
   if (out.image) std::copy(frame.image.begin(), frame.image.end(), out.image);
@@ -346,14 +346,14 @@ SVX_API svx_status svx_simulator_create(svx_context* ctx, const svx_simulator_de
       return ci::set_error(ctx, SVX_ERROR_INVALID_ARGUMENT,
                            std::string(fn) + ": desc->mapping " + std::to_string(ci::enum_value(d.mapping)) + " is not an svx_mapping_mode (0..3)");
     }
-    auto scanner = Scanner::create(*ctx->gpu, d.body->volume);
-    if (!scanner) return ci::set_error(ctx, ci::to_status(scanner.error().code), std::string(fn) + ": " + scanner.error().message);
+    auto session = ScanSession::create(*ctx->gpu, d.body->volume);
+    if (!session) return ci::set_error(ctx, ci::to_status(session.error().code), std::string(fn) + ": " + session.error().message);
     auto sim = std::make_unique<svx_simulator>();
     sim->ctx = ctx;
     sim->body = d.body;
     sim->rig = d.rig;
     sim->mapping = d.mapping;
-    sim->scanner.emplace(std::move(scanner).value());
+    sim->session.emplace(std::move(session).value());
     *out_sim = sim.release();
     ++ctx->live_handles;
     if (d.body != nullptr) ++d.body->users;

@@ -1,34 +1,8 @@
-add_executable(sonovox main.cpp cmd_info.cpp cmd_convert.cpp cmd_slice.cpp cli_util.cpp)
-target_link_libraries(sonovox PRIVATE sonovox_volume nlohmann_json::nlohmann_json)
-if(TARGET sonovox_gpu AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_gpu.cpp)
-  target_sources(sonovox PRIVATE cmd_gpu.cpp)
-  target_link_libraries(sonovox PRIVATE sonovox_gpu)
-  target_compile_definitions(sonovox PRIVATE SONOVOX_HAVE_GPU=1)
-endif()
-# Commands of later subsystems: plugins/cli/cmd_<name>.cpp defining `int cmd_<name>(int, char**)`,
-# linked with the subsystem's library sonovox_<lib>.
-set(_cmds)
-if(SONOVOX_WITH_SUBSYSTEMS)
-  set(_cmds "mesh:mesh" "scan:ultrasound" "pose:rig" "rig:rig" "render:render" "sim:render" "batch:rig")
-endif()
-foreach(pair ${_cmds})
-  string(REPLACE ":" ";" pair ${pair})
-  list(GET pair 0 cmd)
-  list(GET pair 1 lib)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_${cmd}.cpp AND TARGET sonovox_${lib})
-    target_sources(sonovox PRIVATE cmd_${cmd}.cpp)
-    target_link_libraries(sonovox PRIVATE sonovox_${lib})
-    string(TOUPPER ${cmd} CMD)
-    target_compile_definitions(sonovox PRIVATE SONOVOX_CMD_${CMD}=1)
-  endif()
-endforeach()
-# Probe options shared by scan, render and sim (plugins/cli/probe_options.cpp).
-if(TARGET sonovox_ultrasound AND SONOVOX_WITH_SUBSYSTEMS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/probe_options.cpp)
-  target_sources(sonovox PRIVATE probe_options.cpp)
-endif()
-# Posed-body options (--rig/--pose/--breath/--mapping) for slice, scan, render and batch.
-if(TARGET sonovox_rig AND SONOVOX_WITH_SUBSYSTEMS)
-  target_sources(sonovox PRIVATE rig_options.cpp)
-  target_link_libraries(sonovox PRIVATE sonovox_rig)
-  target_compile_definitions(sonovox PRIVATE SONOVOX_HAVE_RIG=1)
-endif()
+# sonovox: the command-line host. Every command is a plugins/cli/cmd_<name>.cpp defining
+# `int cmd_<name>(int, char**)` (commands.h); the posed-body options (rig_options.cpp) and probe options
+# (probe_options.cpp) are shared by the commands that take a body or a probe.
+add_executable(sonovox main.cpp cli_util.cpp probe_options.cpp rig_options.cpp
+  cmd_info.cpp cmd_convert.cpp cmd_slice.cpp cmd_gpu.cpp cmd_mesh.cpp cmd_scan.cpp cmd_pose.cpp cmd_rig.cpp
+  cmd_render.cpp cmd_sim.cpp cmd_batch.cpp)
+target_link_libraries(sonovox PRIVATE sonovox_session sonovox_render sonovox_rig sonovox_ultrasound sonovox_mesh
+                                      sonovox_volume sonovox_gpu nlohmann_json::nlohmann_json)

@@ -3,7 +3,7 @@
 //               [--poses a,b,...] [--lines N --samples M --image W,H]
 // Labelled datasets: per frame the B-mode PNG, the pixel-aligned label PNG and a JSON record (probe pose and
 // parameters, body pose, breath phase, seed), and an index of the shard's frames. Every file appears
-// atomically (engine/core/atomic_file.h); a frame is finished when its record exists, so --resume after a
+// atomically (sonovox/atomic_file.h); a frame is finished when its record exists, so --resume after a
 // kill skips finished frames and redoes the rest (temporaries of a killed run are never read). --shard I/N
 // keeps the frames whose plan index is I modulo N, so N machines split a plan with no coordination.
 // Uses the engine through its public C++ API only (the C ABI in plugins/capi is a layer over the same API).
@@ -25,13 +25,11 @@
 
 #include "cli_util.h"
 #include "commands.h"
-#include "../../engine/core/atomic_file.h"  // write_bytes_atomically (sonovox_core; not a public header)
+#include "sonovox/atomic_file.h"
 #include "rig_options.h"
 #include "sonovox/gpu/gpu.h"
-#include "sonovox/rig/mapping.h"
-#include "sonovox/rig/posed_body.h"
+#include "sonovox/session/scan_session.h"
 #include "sonovox/ultrasound/frame_io.h"
-#include "sonovox/ultrasound/scanner.h"
 #include "sonovox/volume/body.h"
 
 namespace sonovox::cli {
@@ -393,67 +391,27 @@ class Progress {
 };
 
 // ---- the posed body -------------------------------------------------------------------------------------
+// The frames' poses, loaded once; the session poses the body per frame (identity at rest).
 struct Posing {
-  std::optional<PosedBody> posed;
-  std::shared_ptr<RigPointMapping> gpu_map;
-  std::optional<RestMapper> mapper;
-  MappingMode mode = MappingMode::Inverse;
   BreathModel breath_model = BreathModel::OrganMotion;
   std::map<std::string, Pose> poses;
 
-  // Sets the scanner's mapping for the frame's pose and breath; identity at rest.
-  Status apply(gpu::Context& ctx, Scanner& scanner, const FrameSpec& f) {
-    mapper.reset();
-    const double phase = f.breath_phase - std::floor(f.breath_phase);
-    if (!posed || (f.pose == "rest" && phase == 0.0)) {
-      if (!posed && (f.pose != "rest" || phase != 0.0)) {
-        return fail(ErrorCode::InvalidArgument, "frame ", f.id, ": pose '", f.pose, "' / breath phase ", f.breath_phase,
-                    " need a rig (--rig)");
+  Status apply(ScanSession& session, const FrameSpec& f) {
+    Pose rest;
+    const Pose* pose = &rest;
+    if (f.pose != "rest" || session.has_rig()) {
+      auto it = poses.find(f.pose);
+      if (it == poses.end()) {
+        auto p = load_pose_spec(f.pose);
+        if (!p) return fail(p.error().code, "frame ", f.id, ": ", p.error().message);
+        it = poses.emplace(f.pose, std::move(*p)).first;
       }
-      scanner.set_mapping(nullptr);
-      return ok_status();
+      pose = &it->second;
     }
-    auto it = poses.find(f.pose);
-    if (it == poses.end()) {
-      auto p = load_pose_spec(f.pose);
-      if (!p) return fail(p.error().code, "frame ", f.id, ": ", p.error().message);
-      it = poses.emplace(f.pose, std::move(*p)).first;
+    if (Status st = session.set_pose(*pose, {.phase = f.breath_phase, .model = breath_model}); !st) {
+      return fail(st.error().code, "frame ", f.id, ": ", st.error().message);
     }
-    if (Status st = posed->set_pose(it->second, {.phase = f.breath_phase, .model = breath_model}); !st) return st;
-    auto m = posed->mapper(mode);
-    if (!m) return m.error();
-    mapper.emplace(std::move(*m));
-    if (!gpu_map) {
-      auto g = RigPointMapping::create(ctx, posed->field());
-      if (!g) return g.error();
-      gpu_map = std::shared_ptr<RigPointMapping>(std::move(*g));
-    }
-    if (Status st = gpu_map->set(*mapper); !st) return st;
-    scanner.set_mapping(gpu_map);
     return ok_status();
-  }
-
-  // snap_to_skin on the posed body (the rest volume's when at rest).
-  Result<ProbePlacement> snap(const LabelVolume& body, const ProbePlacement& at) const {
-    if (!mapper) return snap_to_skin(body, at);
-    const glm::dvec3 b = glm::normalize(at.beam);
-    const double step = 0.25 * body.voxel_mm();
-    auto tissue = [&](const glm::dvec3& p) {
-      const auto q = mapper->map(p);
-      return q && body.label_at_world(*q) != 0;
-    };
-    const bool inside = tissue(at.position_mm);
-    const double dir = inside ? -1.0 : 1.0;
-    for (double s = step; s <= 1000.0; s += step) {
-      const glm::dvec3 q = at.position_mm + dir * s * b;
-      const bool t = tissue(q);
-      if (inside != t) {
-        ProbePlacement out = at;
-        out.position_mm = inside ? q + step * b : q;
-        return out;
-      }
-    }
-    return fail(ErrorCode::NotFound, "snap to skin (posed body): no skin within 1000 mm along the beam");
   }
 };
 
@@ -489,7 +447,6 @@ int cmd_batch(int argc, char** argv) {
   auto rig_request = parse_rig_options(a, a.positional[0]);  // the options every body command takes
   if (!rig_request) return report("batch", rig_request.error());
   Posing posing;
-  posing.mode = rig_request->mapping;
   posing.breath_model = rig_request->breath.model;
   FrameSpec defaults;  // a plan line without pose / breath_phase; every random frame with --pose / --breath
   if (!rig_request->pose.empty()) defaults.pose = rig_request->pose;
@@ -525,12 +482,13 @@ int cmd_batch(int argc, char** argv) {
   auto body = load_body(a.positional[0], terminal_progress("loading"));
   end_progress();
   if (!body) return report("batch", body.error());
+  std::optional<PosedBody> posed_body;  // handed to the scan session once the GPU is up
   if (rig_request->active()) {
     auto rig = load_rig_spec(rig_request->rig);
     if (!rig) return report("batch", rig.error());
     auto posed = PosedBody::create(*body, std::move(*rig));
     if (!posed) return report("batch", posed.error());
-    posing.posed.emplace(std::move(*posed));
+    posed_body.emplace(std::move(*posed));
   }
 
   // The plan, then this shard's part of it.
@@ -550,7 +508,7 @@ int cmd_batch(int argc, char** argv) {
     std::stringstream ss(a.value("--pose") ? rig_request->pose : a.value("--poses") ? *a.value("--poses") : kDefaultPoses);
     for (std::string item; std::getline(ss, item, ',');) {
       if (item.empty()) continue;
-      if (posing.posed) {
+      if (posed_body) {
         auto pose = load_pose_spec(item);
         if (!pose) return report("batch", pose.error());
         posing.poses.emplace(item, std::move(*pose));
@@ -560,7 +518,7 @@ int cmd_batch(int argc, char** argv) {
     const IndexBox box = body->active_bbox();
     const BodyFrame bf{body->index_to_world(glm::dvec3(box.min) - 0.5), body->index_to_world(glm::dvec3(box.max) + 0.5)};
     for (uint64_t i = shard; i < uint64_t(*n); i += shards) {  // only this shard's frames are drawn
-      auto f = random_frame(*body, bf, uint64_t(*seed), i, poses, posing.posed.has_value(), overrides,
+      auto f = random_frame(*body, bf, uint64_t(*seed), i, poses, posed_body.has_value(), overrides,
                             a.value("--lines"), a.value("--samples"), a.value("--image"), fixed_breath);
       if (!f) return report("batch", f.error());
       plan.push_back(std::move(*f));
@@ -574,11 +532,11 @@ int cmd_batch(int argc, char** argv) {
   // A frame that needs a rig fails the run before any frame is written, not when its turn comes.
   for (const FrameSpec* f : mine) {
     const double phase = f->breath_phase - std::floor(f->breath_phase);
-    if (!posing.posed && (f->pose != "rest" || phase != 0.0)) {
+    if (!posed_body && (f->pose != "rest" || phase != 0.0)) {
       return report("batch", fail(ErrorCode::InvalidArgument, "frame ", f->id, ": pose '", f->pose, "' / breath phase ",
                                   f->breath_phase, " need a rig (--rig RIG.gltf|phantom|austinman)"));
     }
-    if (posing.posed && !posing.poses.count(f->pose)) {
+    if (posed_body && !posing.poses.count(f->pose)) {
       auto p = load_pose_spec(f->pose);
       if (!p) return report("batch", fail(p.error().code, "frame ", f->id, ": ", p.error().message));
       posing.poses.emplace(f->pose, std::move(*p));
@@ -614,8 +572,10 @@ int cmd_batch(int argc, char** argv) {
 
   auto ctx = gpu::Context::create();
   if (!ctx) return report("batch", ctx.error());
-  auto scanner = Scanner::create(*ctx, *body);
-  if (!scanner) return report("batch", scanner.error());
+  auto session = posed_body ? ScanSession::create(*ctx, *body, std::move(*posed_body), rig_request->mapping)
+                            : ScanSession::create(*ctx, *body);
+  if (!session) return report("batch", session.error());
+  posed_body.reset();
 
   const std::string index_name = shards == 1 ? "index.json"
                                              : "index-" + std::to_string(shard) + "-of-" + std::to_string(shards) + ".json";
@@ -680,16 +640,16 @@ int cmd_batch(int argc, char** argv) {
       continue;
     }
     const auto t_pose = std::chrono::steady_clock::now();
-    if (Status st = posing.apply(*ctx, *scanner, f); !st) return report("batch", st.error());
+    if (Status st = posing.apply(*session, f); !st) return report("batch", st.error());
     const auto t_snap = std::chrono::steady_clock::now();
     ProbePlacement at = f.at;
     if (f.snap) {
-      auto s = posing.snap(*body, at);
+      auto s = session->snap_to_skin(at);
       if (!s) return report("batch", fail(s.error().code, "frame ", f.id, ": ", s.error().message));
       at = *s;
     }
     const auto t_scan = std::chrono::steady_clock::now();
-    auto frame = scanner->scan(f.probe, at, {.read_envelope = false});
+    auto frame = session->scan(f.probe, at, {.read_envelope = false});
     const auto t_done = std::chrono::steady_clock::now();
     auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     const json host_ms = {{"pose", ms(t_pose, t_snap)}, {"snap", ms(t_snap, t_scan)}, {"scan", ms(t_scan, t_done)}};
@@ -711,7 +671,7 @@ int cmd_batch(int argc, char** argv) {
         {"pose", f.pose}, {"breath_phase", f.breath_phase}, {"seed", f.probe.seed}, {"probe", probe_json(f.probe)},
         {"probe_frame", {{"position_mm", v3(frame->frame.position_mm)}, {"beam", v3(frame->frame.beam)},
                          {"lateral", v3(frame->frame.lateral)}, {"elevation", v3(frame->frame.elevation)}}},
-        {"mapping", scanner->mapping().name()}, {"fan", fan}, {"gpu_ms", gpu_ms}, {"host_ms", host_ms},
+        {"mapping", session->scanner().mapping().name()}, {"fan", fan}, {"gpu_ms", gpu_ms}, {"host_ms", host_ms},
         {"files", {{"image", f.id + ".png"}, {"labels", f.id + "_labels.png"}}}};
     std::string text = record.dump(1) + "\n";
     if (Status st = settle(); !st) return report("batch", st.error());

@@ -6,9 +6,7 @@
 #include "cli_util.h"
 #include "commands.h"
 #include "sonovox/volume/body.h"
-#ifdef SONOVOX_HAVE_GPU
 #include "sonovox/gpu/context.h"
-#endif
 
 namespace sonovox::cli {
 
@@ -69,22 +67,13 @@ void print_text(const nlohmann::json& j) {
   }
 }
 
-int gpu_info(bool json) {
-#ifdef SONOVOX_HAVE_GPU
-  return gpu_info_command(json);
-#else
-  (void)json;
-  return report("info", fail(ErrorCode::Unsupported, "this build has no GPU support"));
-#endif
-}
-
 }  // namespace
 
 int cmd_info(int argc, char** argv) {
   auto args = parse_args(argc, argv, 2, {"--json", "--gpu"});
   if (!args) return report("info", args.error());
   const bool json = args->has("--json");
-  if (args->has("--gpu")) return gpu_info(json);
+  if (args->has("--gpu")) return gpu_info_command(json);
   if (args->positional.size() != 1) {
     return report("info", fail(ErrorCode::InvalidArgument, "usage: sonovox info BODY [--json] | sonovox info --gpu"));
   }

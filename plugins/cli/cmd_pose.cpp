@@ -16,7 +16,6 @@
 #include "sonovox/gpu/context.h"
 #include "sonovox/mesh/marching_cubes.h"
 #include "sonovox/mesh/mesh_io.h"
-#include "sonovox/render/posed_scene.h"
 #include "sonovox/rig/skinning.h"
 #include "sonovox/volume/body.h"
 
@@ -79,63 +78,50 @@ int cmd_pose(int argc, char** argv) {
   const auto t_weights = std::chrono::steady_clock::now();
   auto posed_body = make_posed_body(*body, req->rig);  // checks the pose against the joint limits
   if (!posed_body) return report("pose", posed_body.error());
-  auto skin = posed_body->skin();
-  if (!skin) return report("pose", skin.error());
-  const SkinnedMesh& skinned = **skin;
-  if (skinned.mesh.positions_mm.empty()) {
-    return report("pose", fail(ErrorCode::InvalidArgument, req->body, ": the body has no skin surface"));
-  }
+  auto layers_rest = display_layers(*posed_body, !req->skin_only);
+  if (!layers_rest) return report("pose", layers_rest.error());
   nlohmann::json stats;
   stats["weights"] = posed_body->rig().skin ? "rig" : "automatic";
-  stats["skin_weights_s"] = seconds_since(t_weights);
+  const ContactCutStats cut = (*posed_body->display().value()).stats();  // built by display_layers
+  stats["display_cut"] = {{"contact_pairs", cut.contact_pairs}, {"removed_voxels", cut.removed_voxels}};
+  stats["rest_meshes_s"] = seconds_since(t_weights);
   const Deformation& deformation = posed_body->deformation();
-
-  PosedMesh posed;
-  auto t0 = std::chrono::steady_clock::now();
-  if (req->gpu) {
-    auto ctx = gpu::Context::create();
-    if (!ctx) return report("pose", ctx.error());
-    auto skinner = GpuSkinner::create(*ctx, skinned);
-    if (!skinner) return report("pose", skinner.error());
-    auto ms = skinner->update(deformation);
-    if (!ms) return report("pose", ms.error());
-    auto back = skinner->read_back();
-    if (!back) return report("pose", back.error());
-    posed = std::move(back).value();
-    stats["skin_gpu_ms"] = *ms;
-  } else {
-    posed = skin_cpu(skinned, deformation);
-  }
-  stats["skin_s"] = seconds_since(t0);
 
   MeshSet set;
   set.voxel_mm = body->voxel_mm();
-  SurfaceMesh layer = skinned.mesh;
-  layer.name = "skin";
-  layer.positions_mm = std::move(posed.positions_mm);
-  layer.normals = std::move(posed.normals);
-  if (layer.color_rgb == std::array<uint8_t, 3>{}) layer.color_rgb = {224, 172, 150};
-  set.layers.push_back(std::move(layer));
-
-  if (!req->skin_only) {
-    // Every tissue layer, weighted like the simulator's posed tissue layers (PosedScene).
-    t0 = std::chrono::steady_clock::now();
-    auto tissues = marching_cubes_cpu(*body, {LayerSelection::all_labels()});
-    if (!tissues) return report("pose", tissues.error());
-    stats["tissues_mesh_s"] = seconds_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    for (SurfaceMesh& tissue : tissues->layers) {
-      if (tissue.positions_mm.empty()) continue;
-      SkinnedMesh sm;
-      sm.influences = render::internal::field_influences(posed_body->field(), tissue.positions_mm);
-      sm.mesh = std::move(tissue);
-      PosedMesh p = skin_cpu(sm, deformation);
-      sm.mesh.positions_mm = std::move(p.positions_mm);
-      sm.mesh.normals = std::move(p.normals);
-      set.layers.push_back(std::move(sm.mesh));
-    }
-    stats["tissues_skin_s"] = seconds_since(t0);
+  auto t0 = std::chrono::steady_clock::now();
+  std::optional<gpu::Context> ctx;
+  if (req->gpu) {
+    auto c = gpu::Context::create();
+    if (!c) return report("pose", c.error());
+    ctx.emplace(std::move(*c));
   }
+  double gpu_ms = 0.0;
+  for (SkinnedMesh& rest : *layers_rest) {
+    PosedMesh posed;
+    if (ctx) {
+      auto skinner = GpuSkinner::create(*ctx, rest);
+      if (!skinner) return report("pose", skinner.error());
+      auto ms = skinner->update(deformation);
+      if (!ms) return report("pose", ms.error());
+      gpu_ms += *ms;
+      auto back = skinner->read_back();
+      if (!back) return report("pose", back.error());
+      posed = std::move(back).value();
+    } else {
+      posed = skin_cpu(rest, deformation);
+    }
+    SurfaceMesh layer = std::move(rest.mesh);
+    if (set.layers.empty()) {
+      layer.name = "skin";
+      if (layer.color_rgb == std::array<uint8_t, 3>{}) layer.color_rgb = {224, 172, 150};
+    }
+    layer.positions_mm = std::move(posed.positions_mm);
+    layer.normals = std::move(posed.normals);
+    set.layers.push_back(std::move(layer));
+  }
+  if (ctx) stats["skin_gpu_ms"] = gpu_ms;
+  stats["skin_s"] = seconds_since(t0);
   if (Status st = write_mesh(set, req->out); !st) return report("pose", st.error());  // atomic (mesh_io)
   uint64_t vertices = 0, triangles = 0;
   nlohmann::json layers = nlohmann::json::array();

@@ -5,7 +5,7 @@
 //                [--skin-triangles N] --size W,H --out view.png [--us-out us.png] [--json]
 // The headless 3D view: the same Renderer the simulator window uses, drawn into an offscreen image. With a
 // rig the display skin (and tissue layers) are skinned into the pose, the probe snaps to the posed skin and
-// the fan is scanned through the rig's posed -> rest mapping (RigPointMapping), as `sonovox scan` does.
+// the fan is scanned through the rig's posed -> rest mapping (a ScanSession), as `sonovox scan` does.
 #include <iostream>
 #include <set>
 #include <sstream>
@@ -144,27 +144,40 @@ int cmd_render(int argc, char** argv) {
   auto body = load_body(a.positional[0], terminal_progress("loading"));
   end_progress();
   if (!body) return report("render", body.error());
-  // A posed, breathing body: its posed -> rest mapper places the probe on the posed skin.
-  std::optional<PosedBody> posed;
-  std::optional<RestMapper> mapper;
+  auto ctx = gpu::Context::create();
+  if (!ctx) return report("render", ctx.error());
+  // A posed, breathing body; with a probe, the scan session owns it: the probe snaps to the posed skin and
+  // the fan is scanned through the rig's mapping.
+  std::optional<PosedBody> own_posed;
   if (rig_request->active()) {
     auto pb = make_posed_body(*body, *rig_request);
     if (!pb) return report("render", pb.error());
-    posed.emplace(std::move(*pb));
-    auto m = posed->mapper(rig_request->mapping);
-    if (!m) return report("render", m.error());
-    mapper.emplace(std::move(*m));
+    own_posed.emplace(std::move(*pb));
   }
-  if (with_probe && a.has("--snap-to-skin")) {
-    auto snapped = mapper ? snap_to_posed_skin(*mapper, *body, at) : snap_to_skin(*body, at);
-    if (!snapped) return report("render", snapped.error());
-    at = *snapped;
+  std::optional<ScanSession> session;
+  if (with_probe) {
+    auto s = own_posed ? ScanSession::create(*ctx, *body, std::move(*own_posed), rig_request->mapping)
+                       : ScanSession::create(*ctx, *body);
+    if (!s) return report("render", s.error());
+    session.emplace(std::move(*s));
+    own_posed.reset();
+    if (a.has("--snap-to-skin")) {
+      auto snapped = session->snap_to_skin(at);
+      if (!snapped) return report("render", snapped.error());
+      at = *snapped;
+    }
   }
-  auto ctx = gpu::Context::create();
-  if (!ctx) return report("render", ctx.error());
+  PosedBody* posed = session ? session->posed() : own_posed ? &*own_posed : nullptr;
   const bool want_tissues = !a.value("--tissues") || *a.value("--tissues") != "none";
+  const DisplayBody* display = nullptr;  // posed: the meshes of the body cut at its contacts
+  if (posed) {
+    auto d = posed->display();
+    if (!d) return report("render", d.error());
+    display = *d;
+  }
   auto scene_meshes = render::BodyScene::create(*ctx, *body, {.tissues = want_tissues && opacity < 1.0,
-                                                              .skin_triangle_budget = skin_triangles});
+                                                              .skin_triangle_budget = skin_triangles,
+                                                              .display = display});
   if (!scene_meshes) return report("render", scene_meshes.error());
   if (const std::string* t = a.value("--tissues"); t && opacity < 1.0) {
     if (Status st = apply_tissues(*t, scene_meshes->layers()); !st) return report("render", st.error());
@@ -197,15 +210,7 @@ int cmd_render(int argc, char** argv) {
   scene.plane = plane;
   std::optional<UltrasoundFrame> frame;
   if (with_probe) {
-    auto scanner = Scanner::create(*ctx, *body);
-    if (!scanner) return report("render", scanner.error());
-    if (mapper) {
-      auto mapping = RigPointMapping::create(*ctx, posed->field());
-      if (!mapping) return report("render", mapping.error());
-      if (Status st = (*mapping)->set(*mapper); !st) return report("render", st.error());
-      scanner->set_mapping(std::shared_ptr<PointMapping>(std::move(*mapping)));
-    }
-    auto f = scanner->scan(probe, at, {.read_envelope = false});
+    auto f = session->scan(probe, at, {.read_envelope = false});
     if (!f) return report("render", f.error());
     frame = std::move(*f);
     if (Status st = renderer->set_probe_shape(probe); !st) return report("render", st.error());

@@ -15,6 +15,7 @@
 #include "commands.h"
 #include "sonovox/rig/deformation.h"
 #include "sonovox/rig/gltf_io.h"
+#include "sonovox/rig/posed_body.h"
 #include "sonovox/rig/skeleton.h"
 
 namespace sonovox::cli {
@@ -105,7 +106,7 @@ int info(int argc, char** argv) {
   if (!args) return report("rig info", args.error());
   if (args->positional.size() != 1) return report("rig info", fail(ErrorCode::InvalidArgument, "expected one RIG; ", kUsage));
   const std::string& path = args->positional[0];
-  auto rig = path == "phantom" ? make_phantom_rig() : load_rig(path);
+  auto rig = path == "phantom" ? make_phantom_rig() : load_rig_spec(path);  // a file or a built-in name
   if (!rig) return report("rig info", rig.error());
   const Skeleton& sk = rig->skeleton;
   const auto world = sk.rest_world();

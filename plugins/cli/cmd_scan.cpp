@@ -19,9 +19,7 @@
 #include "sonovox/ultrasound/frame_io.h"
 #include "sonovox/ultrasound/scanner.h"
 #include "sonovox/volume/body.h"
-#ifdef SONOVOX_HAVE_RIG
 #include "rig_options.h"
-#endif
 
 namespace sonovox::cli {
 namespace {
@@ -87,16 +85,8 @@ int cmd_scan(int argc, char** argv) {
   if (a.positional.size() != 1 || !a.value("--out") || !a.value("--at") || !a.value("--beam") || !a.value("--lateral")) {
     return report("scan", fail(ErrorCode::InvalidArgument, kUsage));
   }
-#ifdef SONOVOX_HAVE_RIG
   auto rig_request = parse_rig_options(a, a.positional[0]);
   if (!rig_request) return report("scan", rig_request.error());
-#else
-  for (const char* rig_option : {"--rig", "--pose", "--breath", "--mapping"}) {
-    if (a.value(rig_option)) {
-      return report("scan", fail(ErrorCode::Unsupported, rig_option, ": this build has no rig subsystem"));
-    }
-  }
-#endif
   auto type = parse_probe_type(a.value("--probe") ? *a.value("--probe") : "convex");
   if (!type) return report("scan", type.error());
   ProbeDesc probe = probe_preset(*type);
@@ -115,34 +105,15 @@ int cmd_scan(int argc, char** argv) {
   if (!body) return report("scan", body.error());
   auto ctx = gpu::Context::create();
   if (!ctx) return report("scan", ctx.error());
-  auto scanner = Scanner::create(*ctx, *body);
-  if (!scanner) return report("scan", scanner.error());
-#ifdef SONOVOX_HAVE_RIG
-  // A posed, breathing body: every sample point goes back to the rest pose on the GPU (RigPointMapping).
-  std::optional<PosedBody> posed;
-  if (rig_request->active()) {
-    auto pb = make_posed_body(*body, *rig_request);
-    if (!pb) return report("scan", pb.error());
-    posed.emplace(std::move(*pb));
-    auto mapper = posed->mapper(rig_request->mapping);
-    if (!mapper) return report("scan", mapper.error());
-    if (a.has("--snap-to-skin")) {
-      auto snapped = snap_to_posed_skin(*mapper, *body, at);
-      if (!snapped) return report("scan", snapped.error());
-      at = *snapped;
-    }
-    auto mapping = RigPointMapping::create(*ctx, posed->field());
-    if (!mapping) return report("scan", mapping.error());
-    if (Status st = (*mapping)->set(*mapper); !st) return report("scan", st.error());
-    scanner->set_mapping(std::shared_ptr<PointMapping>(std::move(*mapping)));
-  } else
-#endif
+  // A posed, breathing body: every sample point goes back to the rest pose on the GPU (ScanSession).
+  auto session = make_scan_session(*ctx, *body, *rig_request);
+  if (!session) return report("scan", session.error());
   if (a.has("--snap-to-skin")) {
-    auto snapped = snap_to_skin(*body, at);
+    auto snapped = session->snap_to_skin(at);
     if (!snapped) return report("scan", snapped.error());
     at = *snapped;
   }
-  auto frame = scanner->scan(probe, at, {.read_envelope = a.value("--envelope") != nullptr});
+  auto frame = session->scan(probe, at, {.read_envelope = a.value("--envelope") != nullptr});
   if (!frame) return report("scan", frame.error());
   FrameOutputPaths paths{.image = *a.value("--out")};
   if (const std::string* p = a.value("--labels")) paths.labels = *p;
@@ -150,7 +121,7 @@ int cmd_scan(int argc, char** argv) {
   if (const std::string* p = a.value("--mask")) paths.mask = *p;
   if (Status st = write_frame(*frame, paths); !st) return report("scan", st.error());
   if (a.has("--json")) {
-    nlohmann::json j = frame_json(probe, *frame, scanner->mapping().name());
+    nlohmann::json j = frame_json(probe, *frame, session->scanner().mapping().name());
     j["body"] = a.positional[0];
     j["device"] = ctx->info().name;
     j["outputs"] = {{"image", *a.value("--out")}};

@@ -12,17 +12,13 @@
 #include "sonovox/volume/body.h"
 #include "sonovox/volume/png_stack.h"
 #include "sonovox/volume/slice.h"
-#ifdef SONOVOX_HAVE_RIG
 #include "rig_options.h"
-#endif
 
 namespace sonovox::cli {
 
 int cmd_slice(int argc, char** argv) {
   std::vector<std::string> options = {"--origin", "--normal", "--up", "--size", "--pixel-mm", "--out", "--color"};
-#ifdef SONOVOX_HAVE_RIG
   options.insert(options.end(), kRigOptions.begin(), kRigOptions.end());
-#endif
   auto args = parse_args(argc, argv, 2, {}, options);
   if (!args) return report("slice", args.error());
   if (args->positional.size() != 1 || !args->value("--out")) {
@@ -52,15 +48,12 @@ int cmd_slice(int argc, char** argv) {
     d.pixel_mm = *v;
   }
   if (Status st = validate(d); !st) return report("slice", st.error());
-#ifdef SONOVOX_HAVE_RIG
   auto rig_request = parse_rig_options(*args, args->positional[0]);
   if (!rig_request) return report("slice", rig_request.error());
-#endif
   auto body = load_body(args->positional[0], terminal_progress("loading"));
   end_progress();
   if (!body) return report("slice", body.error());
   PointMapFn map;
-#ifdef SONOVOX_HAVE_RIG
   std::optional<PosedBody> posed;
   std::optional<RestMapper> mapper;
   if (rig_request->active()) {
@@ -73,7 +66,6 @@ int cmd_slice(int argc, char** argv) {
     // Outside the body: a point far outside every grid reads as air.
     map = [&mapper](const glm::dvec3& p) { return mapper->map(p).value_or(glm::dvec3(-1.0e7)); };
   }
-#endif
   auto img = sample_slice(*body, d, map);
   if (!img) return report("slice", img.error());
   if (Status st = write_png_gray(*args->value("--out"), img->width, img->height, img->labels.data()); !st) {

@@ -15,8 +15,16 @@ void usage(std::ostream& os) {
         "  convert BODY OUT.vdb      write a body as a .vdb label grid\n"
         "  slice BODY --origin X,Y,Z --normal X,Y,Z --up X,Y,Z --size W,H --pixel-mm S --out L.png [--color C.png]\n"
         "                            label image of a plane in any orientation (nearest label per pixel)\n"
+        "  mesh BODY --method mc|greedy|cubes [--skin | --all] --out MESH.glb|.ply\n"
+        "                            surface meshes of the skin or every tissue layer\n"
+        "  scan BODY [--rig R --pose P --breath B] --probe convex|linear|phased --at X,Y,Z --beam X,Y,Z\n"
+        "       --lateral X,Y,Z [--snap-to-skin] --out us.png [--labels L.png] [--json]\n"
+        "                            one B-mode frame (posed and breathing with a rig)\n"
+        "  render BODY [--rig R --pose P] [--probe ... --at ...] --size W,H --out view.png\n"
+        "                            a headless 3D view of the body (and the probe's fan)\n"
+        "  sim BODY [--rig R --pose P --breathing]   the simulator window (sonovox-sim)\n"
         "  pose BODY --rig RIG.gltf --pose POSE.json [--breath PHASE] --out posed.glb\n"
-        "                            the body's skin in a pose (automatic weights), breathing at PHASE (0..1)\n"
+        "                            the body's skin and tissue layers in a pose, breathing at PHASE (0..1)\n"
         "  rig make-phantom --out RIG.gltf | rig info RIG.gltf [--json]\n"
         "                            make the phantom's rig; list a rig's joints, limits and breathing\n"
         "  batch BODY [--rig R] (--plan PLAN.jsonl | --random N --seed S) --out DIR [--shard I/N] [--resume]\n"
@@ -38,27 +46,13 @@ int main(int argc, char** argv) {
     if (cmd == "info") return sonovox::cli::cmd_info(argc, argv);
     if (cmd == "convert") return sonovox::cli::cmd_convert(argc, argv);
     if (cmd == "slice") return sonovox::cli::cmd_slice(argc, argv);
-#ifdef SONOVOX_CMD_MESH
     if (cmd == "mesh") return sonovox::cli::cmd_mesh(argc, argv);
-#endif
-#ifdef SONOVOX_CMD_SCAN
     if (cmd == "scan") return sonovox::cli::cmd_scan(argc, argv);
-#endif
-#ifdef SONOVOX_CMD_POSE
     if (cmd == "pose") return sonovox::cli::cmd_pose(argc, argv);
-#endif
-#ifdef SONOVOX_CMD_RIG
     if (cmd == "rig") return sonovox::cli::cmd_rig(argc, argv);
-#endif
-#ifdef SONOVOX_CMD_RENDER
     if (cmd == "render") return sonovox::cli::cmd_render(argc, argv);
-#endif
-#ifdef SONOVOX_CMD_SIM
     if (cmd == "sim") return sonovox::cli::cmd_sim(argc, argv);
-#endif
-#ifdef SONOVOX_CMD_BATCH
     if (cmd == "batch") return sonovox::cli::cmd_batch(argc, argv);
-#endif
   } catch (const std::exception& e) {
     std::cerr << "sonovox " << cmd << ": internal error: " << e.what() << "\n";
     return 70;

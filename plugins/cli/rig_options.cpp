@@ -51,4 +51,11 @@ Result<PosedBody> make_posed_body(const LabelVolume& body, const RigRequest& req
   return posed;
 }
 
+Result<ScanSession> make_scan_session(gpu::Context& ctx, const LabelVolume& body, const RigRequest& request) {
+  if (!request.active()) return ScanSession::create(ctx, body);
+  auto posed = make_posed_body(body, request);
+  if (!posed) return posed.error();
+  return ScanSession::create(ctx, body, std::move(*posed), request.mapping);
+}
+
 }  // namespace sonovox::cli

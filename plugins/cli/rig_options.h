@@ -10,6 +10,7 @@
 
 #include "cli_util.h"
 #include "sonovox/rig/posed_body.h"
+#include "sonovox/session/scan_session.h"
 
 namespace sonovox::cli {
 
@@ -27,5 +28,7 @@ struct RigRequest {
 Result<RigRequest> parse_rig_options(const Args& args, const std::string& body_spec);
 // The posed body of a request (rig loaded, ownership field built, pose and breathing set).
 Result<PosedBody> make_posed_body(const LabelVolume& body, const RigRequest& request);
+// The scan session of a request: the body at rest (no rig), or posed, breathing and mapped as asked.
+Result<ScanSession> make_scan_session(gpu::Context& ctx, const LabelVolume& body, const RigRequest& request);
 
 }  // namespace sonovox::cli

@@ -14,29 +14,21 @@ const std::vector<std::string>& pose_presets() {
   return kPresets;
 }
 
-Result<std::unique_ptr<SimRig>> SimRig::create(gpu::Context& ctx, const LabelVolume& body,
-                                               const render::BodyScene& meshes, const std::string& rig_spec,
-                                               Scanner& scanner, const SimRigOptions& o) {
+Result<std::unique_ptr<SimRig>> SimRig::create(const std::string& rig_spec, ScanSession& session,
+                                               const SimRigOptions& o) {
   auto rig = load_rig_spec(rig_spec);
   if (!rig) return rig.error();
   std::unique_ptr<SimRig> r(new SimRig());
-  r->body_ = &body;
   r->period_s_ = o.period_s > 0 ? o.period_s : rig->breathing.period_s;
   r->breathing_ = o.breathing;
   r->mode_ = o.mapping;
-  auto posed = PosedBody::create(body, std::move(*rig));
+  auto posed = PosedBody::create(session.body(), std::move(*rig));
   if (!posed) return posed.error();
-  r->posed_.emplace(std::move(*posed));
-  auto ps = render::PosedScene::create(ctx, meshes, *r->posed_, {.tissues = o.tissues && !meshes.layers().empty()});
-  if (!ps) return ps.error();
-  r->scene_.emplace(std::move(*ps));
-  auto mapping = RigPointMapping::create(ctx, r->posed_->field());
-  if (!mapping) return mapping.error();
-  r->mapping_ = std::shared_ptr<RigPointMapping>(std::move(*mapping));
-  r->identity_ = std::make_shared<IdentityMapping>();
-  r->scanner_ = &scanner;
-  scanner.set_mapping(r->mapping_);
-  const Skeleton& sk = r->posed_->rig().skeleton;
+  if (Status st = session.set_mapping_mode(o.mapping); !st) return st.error();
+  if (Status st = session.attach_rig(std::move(*posed)); !st) return st.error();
+  r->session_ = &session;
+  r->tissues_ = o.tissues;
+  const Skeleton& sk = r->posed().rig().skeleton;
   for (int j = 0; j < int(sk.joints.size()); ++j) {
     const JointLimits& l = sk.joints[size_t(j)].limits;
     const bool frozen = l.enabled && l.min_deg == l.max_deg;  // the *_end tails
@@ -48,8 +40,16 @@ Result<std::unique_ptr<SimRig>> SimRig::create(gpu::Context& ctx, const LabelVol
   return r;
 }
 
+Status SimRig::attach(gpu::Context& ctx, const render::BodyScene& meshes) {
+  auto ps = render::PosedScene::create(ctx, meshes, posed(), {.tissues = tissues_ && !meshes.layers().empty()});
+  if (!ps) return ps.error();
+  scene_.emplace(std::move(*ps));
+  needs_skin_ = true;
+  return ok_status();
+}
+
 Status SimRig::apply(const Pose& candidate) {
-  if (Status s = check_pose(posed_->rig().skeleton, candidate); !s) return s;
+  if (Status s = check_pose(posed().rig().skeleton, candidate); !s) return s;
   pose_ = candidate;
   dirty_ = true;
   return ok_status();
@@ -76,7 +76,7 @@ Status SimRig::set_mapping(MappingMode mode) {
 void SimRig::select_joint(int index) {
   if (joints_.empty()) return;
   joint_ = std::clamp(index, 0, int(joints_.size()) - 1);
-  const std::string& name = posed_->rig().skeleton.joints[size_t(joints_[size_t(joint_)])].name;
+  const std::string& name = posed().rig().skeleton.joints[size_t(joints_[size_t(joint_)])].name;
   auto it = pose_.rotations.find(name);
   euler_deg_ = it == pose_.rotations.end() ? glm::vec3(0.0f) : glm::vec3(euler_deg_from_quat(it->second));
 }
@@ -89,54 +89,37 @@ void SimRig::advance(double dt_s) {
   if (!dirty_) return;
   const auto t0 = std::chrono::steady_clock::now();
   dirty_ = false;
-  if (Status s = posed_->set_pose(pose_, {.phase = phase_, .model = model_}); !s) {
+  if (mode_ != session_->mapping_mode()) {
+    if (Status s = session_->set_mapping_mode(mode_); !s) {
+      error_ = "mapping: " + s.error().message;
+      error_code_ = s.error().code;
+      return;
+    }
+  }
+  // The session re-poses the body, builds the mapper (reusing the field's rest-pose data) and hands the
+  // scanner the rig's mapping — or the identity in the rest pose without breath.
+  if (Status s = session_->set_pose(pose_, {.phase = phase_, .model = model_}); !s) {
     error_ = "pose: " + s.error().message;
     error_code_ = s.error().code;
     return;
   }
-  auto m = posed_->mapper(mode_);  // reuses the rest-pose data of the field
-  if (!m) {
-    error_ = "mapping: " + m.error().message;
-    error_code_ = m.error().code;
-    return;
-  }
-  if (Status s = mapping_->set(*m); !s) {
-    error_ = "mapping: " + s.error().message;
-    error_code_ = s.error().code;
-    return;
-  }
-  mapper_.emplace(std::move(*m));
   needs_skin_ = true;
-  // Every skinning matrix the identity and no breath: posed space is rest space.
-  const Deformation& d = posed_->deformation();
-  bool identity = d.breath.amount == 0.0;
-  for (const glm::dmat4& mtx : d.skinning) {
-    for (int c = 0; c < 4 && identity; ++c) {
-      for (int k = 0; k < 4 && identity; ++k) identity = std::abs(mtx[c][k] - (c == k ? 1.0 : 0.0)) < 1e-9;
-    }
-  }
-  if (identity != identity_active_ || !scanner_used_) {
-    scanner_->set_mapping(identity ? std::shared_ptr<PointMapping>(identity_) : std::shared_ptr<PointMapping>(mapping_));
-    identity_active_ = identity;
-    scanner_used_ = true;
-  }
   last_update_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 Status SimRig::record_skin(VkCommandBuffer cmd) {
-  if (!needs_skin_) return ok_status();
+  if (!needs_skin_ || !scene_) return ok_status();
   needs_skin_ = false;
-  return scene_->record(cmd, posed_->deformation());
+  return scene_->record(cmd, posed().deformation());
 }
 
 Result<ProbePlacement> SimRig::snap(const ProbePlacement& from, double search_mm) const {
-  if (!mapper_) return fail(ErrorCode::InvalidArgument, "the posed body has no mapper yet");
-  return snap_to_posed_skin(*mapper_, *body_, from, search_mm);
+  return session_->snap_to_skin(from, search_mm);
 }
 
 void SimRig::draw_ui() {
-  const Skeleton& sk = posed_->rig().skeleton;
-  ImGui::Text("rig %s, pose %s", posed_->rig().name.c_str(), pose_.name.c_str());
+  const Skeleton& sk = posed().rig().skeleton;
+  ImGui::Text("rig %s, pose %s", posed().rig().name.c_str(), pose_.name.c_str());
   std::vector<const char*> names;
   for (const std::string& n : pose_presets()) names.push_back(n.c_str());
   int preset = preset_;

@@ -1,7 +1,7 @@
 #pragma once
 // The simulator's posed body: the rig, its pose (presets from assets/poses, per-joint rotation), breathing
-// (on/off, period) and the posed -> rest mapping mode, with the skinned display meshes and the Scanner's
-// RigPointMapping kept in step. Failing calls leave the last good state and put their message in `error`
+// (on/off, period) and the posed -> rest mapping mode, with the skinned display meshes kept in step; the
+// scan session (which the SimRig gives the rig) keeps the mapper and the scanner's mapping. Failing calls leave the last good state and put their message in `error`
 // (the window shows it) instead of stopping the simulator.
 #include <memory>
 #include <optional>
@@ -14,7 +14,7 @@
 #include "sonovox/render/posed_scene.h"
 #include "sonovox/rig/mapping.h"
 #include "sonovox/rig/posed_body.h"
-#include "sonovox/ultrasound/scanner.h"
+#include "sonovox/session/scan_session.h"
 
 namespace sonovox::sim {
 
@@ -31,12 +31,16 @@ struct SimRigOptions {
 
 class SimRig {
  public:
-  static Result<std::unique_ptr<SimRig>> create(gpu::Context& ctx, const LabelVolume& body,
-                                                const render::BodyScene& meshes, const std::string& rig_spec,
-                                                Scanner& scanner, const SimRigOptions& options);
+  // Loads the rig, poses the session's body with it (ScanSession::attach_rig); `session` must outlive this.
+  static Result<std::unique_ptr<SimRig>> create(const std::string& rig_spec, ScanSession& session,
+                                                const SimRigOptions& options);
+  // The display body the 3D view's meshes are made from (BodySceneDesc::display).
+  Result<const DisplayBody*> display() { return posed().display(); }
+  // Skins `meshes` (made from display()) from now on; before the first frame. `meshes` must outlive this.
+  Status attach(gpu::Context& ctx, const render::BodyScene& meshes);
 
-  // Advances breathing by dt and, when anything changed, re-poses the body, rebuilds the mapper and
-  // hands it to the Scanner's mapping. needs_skin() tells whether the display meshes must be re-skinned.
+  // Advances breathing by dt and, when anything changed, re-poses the body through the session (which
+  // rebuilds the mapper and the scanner's mapping). needs_skin() tells whether the display meshes must be re-skinned.
   void advance(double dt_s);
   bool needs_skin() const { return needs_skin_; }
   // Records the re-skinning (when needed) before the renderer's pass.
@@ -58,8 +62,9 @@ class SimRig {
   const Pose& pose() const { return pose_; }
   MappingMode mapping_mode() const { return mode_; }
   // The rest pose without breathing maps posed = rest: the Scanner then skips the mapping pass.
-  bool mapping_is_identity() const { return identity_active_; }
-  const PosedBody& posed() const { return *posed_; }
+  bool mapping_is_identity() const { return session_->mapping_is_identity(); }
+  const PosedBody& posed() const { return *session_->posed(); }
+  PosedBody& posed() { return *session_->posed(); }
   double last_update_ms() const { return last_update_ms_; }
 
  private:
@@ -67,15 +72,9 @@ class SimRig {
   void select_joint(int index);
   Status apply(const Pose& candidate);
 
-  const LabelVolume* body_ = nullptr;
-  std::optional<PosedBody> posed_;
+  ScanSession* session_ = nullptr;
   std::optional<render::PosedScene> scene_;
-  std::optional<RestMapper> mapper_;
-  Scanner* scanner_ = nullptr;
-  std::shared_ptr<RigPointMapping> mapping_;   // handed to the Scanner while the body is deformed
-  std::shared_ptr<IdentityMapping> identity_;  // handed to it in the rest pose without breath (no pass)
-  bool identity_active_ = false;
-  bool scanner_used_ = false;
+  bool tissues_ = true;
   Pose pose_;
   int preset_ = 0;
   std::vector<int> joints_;      // the poseable joints (the combo's entries)

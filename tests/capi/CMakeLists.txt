@@ -40,9 +40,9 @@ set_tests_properties("capi: header compiles as C99 -pedantic" "capi: header comp
 
 add_custom_target(capi_tests DEPENDS test_capi_rig test_capi_host test_capi_bad_args test_capi_vulkan_host test_capi_cpp)
 
-# `sonovox batch` (plugins/cli/cmd_batch.cpp, built when the rig library is): plan runs, resume after a kill,
-# shards. Debian's python3 + pytest, standard library only.
-if(TARGET sonovox AND TARGET sonovox_rig AND EXISTS ${CMAKE_SOURCE_DIR}/plugins/cli/cmd_batch.cpp)
+# `sonovox batch` (plugins/cli/cmd_batch.cpp): plan runs, resume after a kill, shards. Debian's python3 +
+# pytest, standard library only.
+if(TARGET sonovox)
   find_program(SONOVOX_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
   if(NOT SONOVOX_PYTHON3)
     find_program(SONOVOX_PYTHON3 NAMES python3 REQUIRED)

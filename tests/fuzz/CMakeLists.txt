@@ -42,16 +42,8 @@ if(_capi_sources AND TARGET sonovox_ultrasound AND TARGET sonovox_mesh AND TARGE
   set(_capi_defs SONOVOX_CAPI_BUILD SONOVOX_VERSION_MAJOR=${PROJECT_VERSION_MAJOR}
       SONOVOX_VERSION_MINOR=${PROJECT_VERSION_MINOR} SONOVOX_VERSION_PATCH=${PROJECT_VERSION_PATCH}
       SONOVOX_VERSION_STRING="${PROJECT_VERSION}")
-  foreach(piece POSE:pose DEFORMATION:deformation POSED_BODY:posed_body)
-    string(REPLACE ":" ";" piece ${piece})
-    list(GET piece 0 def)
-    list(GET piece 1 file)
-    if(EXISTS ${SONOVOX_FUZZ_ROOT}/engine/rig/${file}.cpp)
-      list(APPEND _capi_defs SVX_CAPI_HAVE_${def}=1)
-    endif()
-  endforeach()
   sonovox_fuzz_target(fuzz_capi SOURCES ${_capi_sources}
-    LIBS sonovox_rig sonovox_ultrasound sonovox_mesh sonovox_volume sonovox_gpu sonovox_core Vulkan::Vulkan
+    LIBS sonovox_session sonovox_rig sonovox_ultrasound sonovox_mesh sonovox_volume sonovox_gpu sonovox_core Vulkan::Vulkan
     DEFS ${_capi_defs})
   target_include_directories(fuzz_capi PRIVATE ${SONOVOX_FUZZ_ROOT}/plugins/capi
                                                ${SONOVOX_FUZZ_ROOT}/plugins/capi/include)

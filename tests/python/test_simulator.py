@@ -113,21 +113,12 @@ def test_mesh_export(sim, tmp_path):
 
 
 def test_rig_pose_breath():
-    """With a rig: breathing moves the liver (or, in a build without the rig, UNSUPPORTED names the piece)."""
-    try:
-        s = sonovox.Simulator(body="phantom", rig="phantom", validation=True)
-    except sonovox.SonovoxError as e:
-        assert e.status in ("SVX_ERROR_UNSUPPORTED",), e
-        assert "rig" in e.message
-        pytest.skip(f"libsonovox built without the rig: {e.message}")
+    """With a rig: breathing moves the liver, and back at phase 0 the rest labels come back bit for bit."""
+    s = sonovox.Simulator(body="phantom", rig="phantom", validation=True)
     with s:
         rest, rest_labels, _ = s.scan(envelope=False)
         s.set_breath(0.5)
-        try:
-            _, inhaled_labels, _ = s.scan(envelope=False)
-        except sonovox.SonovoxError as e:
-            assert e.status == "SVX_ERROR_UNSUPPORTED", e
-            pytest.skip(f"posed scans not wired: {e.message}")
+        _, inhaled_labels, _ = s.scan(envelope=False)
         assert (inhaled_labels != rest_labels).mean() > 0.005, "full inhalation moves the organs"
         inhaled_slice = s.slice(origin_mm=(0, -70, 1100), normal=(0, 1, 0), up=(0, 0, 1), size=(150, 150), pixel_mm=2)
         s.set_breath(0.0)

@@ -19,7 +19,7 @@ endif()
 add_dependencies(test_render sonovox)  # test_render_cli.cpp runs the CLI
 target_include_directories(test_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${SONOVOX_RENDER_ROOT}/tests/gpu
                                                ${SONOVOX_RENDER_ROOT}/engine)
-target_link_libraries(test_render PRIVATE sonovox_render sonovox_test_common PNG::PNG nlohmann_json::nlohmann_json)
+target_link_libraries(test_render PRIVATE sonovox_render sonovox_session sonovox_test_common PNG::PNG nlohmann_json::nlohmann_json)
 target_compile_definitions(test_render PRIVATE SONOVOX_RENDER_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 catch_discover_tests(test_render DISCOVERY_MODE PRE_TEST TEST_PREFIX "render: "
   PROPERTIES LABELS "render;gpu" TIMEOUT 900)

@@ -12,6 +12,7 @@
 #include "sonovox/render/body_scene.h"
 #include "sonovox/render/posed_scene.h"
 #include "sonovox/rig/mapping.h"
+#include "sonovox/session/scan_session.h"
 #include "sonovox/rig/posed_body.h"
 #include "sonovox/volume/phantom.h"
 
@@ -65,14 +66,33 @@ TEST_CASE("golden: the phantom's rest pose, opaque skin, from the front", "[vulk
 
 TEST_CASE("golden: a posed body (arms raised 90) with the probe on the abdomen and its fan", "[vulkan][golden][rig]") {
   Fixture f;
-  auto meshes = SVX_REQUIRE_OK(render::BodyScene::create(f.ctx, f.body, {.tissues = false, .skin_triangle_budget = 60'000}));
   PosedBody posed = SVX_REQUIRE_OK(PosedBody::create(f.body, SVX_REQUIRE_OK(load_rig_spec("phantom"))));
+  // As the hosts do: the display meshes from the body cut open at its contacts.
+  const DisplayBody* display = SVX_REQUIRE_OK(posed.display());
+  auto meshes = SVX_REQUIRE_OK(render::BodyScene::create(
+      f.ctx, f.body, {.tissues = false, .skin_triangle_budget = 60'000, .display = display}));
   const Pose arms = SVX_REQUIRE_OK(load_pose_spec("arms_raised_90"));
   SVX_REQUIRE_OK(posed.set_pose(arms));
   auto posed_scene = SVX_REQUIRE_OK(render::PosedScene::create(f.ctx, meshes, posed));
   SVX_REQUIRE_OK(posed_scene.update(f.ctx, posed.deformation()));
   glm::dvec3 lo, hi;
   SVX_REQUIRE_OK(posed_scene.posed_bounds(lo, hi));
+  // No display triangle spans the armpits as the arms lift: every posed edge stays within twice the
+  // longest rest edge (or 20 mm); without the cut the skin from arm to chest stretched past 100 mm.
+  {
+    const SurfaceMesh& rest = meshes.skin_rest().mesh;
+    const std::vector<glm::vec3> now = SVX_REQUIRE_OK(posed_scene.posed_skin_positions());
+    REQUIRE(now.size() == rest.positions_mm.size());
+    double rest_max = 0, posed_max = 0;
+    for (size_t t = 0; t + 2 < rest.indices.size(); t += 3)
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = rest.indices[t + size_t(k)], b = rest.indices[t + size_t((k + 1) % 3)];
+        rest_max = std::max(rest_max, double(glm::length(rest.positions_mm[a] - rest.positions_mm[b])));
+        posed_max = std::max(posed_max, double(glm::length(now[a] - now[b])));
+      }
+    INFO("longest edge: rest " << rest_max << " mm, posed " << posed_max << " mm");
+    CHECK(posed_max <= std::max(20.0, 2.0 * rest_max));
+  }
   // The arms stand out sideways: the posed skin is much wider (y) than the rest skin, no taller.
   const double rest_width = meshes.bbox_max_mm().y - meshes.bbox_min_mm().y;
   CHECK(hi.y - lo.y > 1.5 * rest_width);

@@ -9,6 +9,7 @@
 
 #include "gpu_test_util.h"
 #include "mapping_fixture.h"
+#include "sonovox/session/scan_session.h"
 #include "sonovox/ultrasound/scanner.h"
 
 using namespace sonovox;

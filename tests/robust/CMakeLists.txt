@@ -9,7 +9,7 @@ file(GLOB SONOVOX_ROBUST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/r
 add_executable(test_robust ${SONOVOX_ROBUST_SOURCES})
 target_include_directories(test_robust PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${SONOVOX_ROBUST_ROOT}/tests/rig
                                                ${SONOVOX_ROBUST_ROOT}/engine ${NANOVDB_INCLUDE_DIR})
-target_link_libraries(test_robust PRIVATE sonovox_rig sonovox_ultrasound sonovox_volume sonovox_test_common
+target_link_libraries(test_robust PRIVATE sonovox_session sonovox_rig sonovox_ultrasound sonovox_volume sonovox_test_common
                                           OpenVDB::openvdb TBB::tbb PNG::PNG nlohmann_json::nlohmann_json)
 add_dependencies(test_robust sonovox)
 catch_discover_tests(test_robust DISCOVERY_MODE PRE_TEST TEST_PREFIX "robust: "

@@ -14,6 +14,7 @@
 #include "sonovox/render/mesh.h"
 #include "sonovox/render/renderer.h"
 #include "sonovox/result.h"
+#include "sonovox/rig/display_body.h"
 #include "sonovox/volume/label_volume.h"
 
 namespace sonovox::render {
@@ -23,6 +24,10 @@ struct BodySceneDesc {
   size_t skin_triangle_budget = 0;      // 0: the full marching-cubes skin; else decimated to about this
   size_t tissue_triangle_budget = 60'000;  // per tissue layer (0: full)
   bool cpu = false;                     // marching cubes on the CPU reference instead of the GPU
+  // A posed body's display body (PosedBody::display()): the meshes are made from its cut volume, the
+  // decimation keeps owners apart, and each display vertex records its owner for PosedScene. The body
+  // passed to create() is then ignored.
+  const DisplayBody* display = nullptr;
 };
 
 struct BodyLayer {
@@ -32,6 +37,7 @@ struct BodyLayer {
   bool visible = true;
   GpuMesh mesh;
   SurfaceMesh rest;  // the decimated rest-pose mesh `mesh` was uploaded from (PosedScene skins it)
+  std::vector<int> owners;  // with a display body: per rest vertex, its owner joint (-1: none)
 };
 
 // Whether a tissue layer is shown by default under a see-through skin: the body wall and fillers (skin,
@@ -46,6 +52,9 @@ class BodyScene {
   // The display skin in rest pose (the mesh the GPU skin was made from) and, per display vertex, the
   // vertex of the full marching-cubes skin it stands for (weights of the full mesh carry over).
   const DecimatedMesh& skin_rest() const { return skin_rest_; }
+  // Made from a display body: per display skin vertex its owner joint (else empty).
+  const std::vector<int>& skin_owners() const { return skin_owners_; }
+  const DisplayBody* display() const { return display_; }
   const GpuMesh& skin() const { return skin_; }
   std::vector<BodyLayer>& layers() { return layers_; }
   const std::vector<BodyLayer>& layers() const { return layers_; }
@@ -58,6 +67,8 @@ class BodyScene {
 
  private:
   DecimatedMesh skin_rest_;
+  std::vector<int> skin_owners_;
+  const DisplayBody* display_ = nullptr;
   GpuMesh skin_;
   std::vector<BodyLayer> layers_;
   glm::dvec3 lo_{0.0}, hi_{0.0};

@@ -56,7 +56,9 @@ struct DecimatedMesh {
   SurfaceMesh mesh;
   std::vector<uint32_t> representative;  // per output vertex: an input vertex index
 };
-DecimatedMesh decimate_clustered(const SurfaceMesh& mesh, double cell_mm);
+// `parts` (one per input vertex, e.g. the owner bone; empty: none) keeps vertices of different parts in
+// different clusters, so surfaces that touch but move apart are never merged.
+DecimatedMesh decimate_clustered(const SurfaceMesh& mesh, double cell_mm, const std::vector<int>& parts = {});
 // The cell size that brings `mesh` near `target_triangles` (0 when it already has no more).
 double cell_for_triangle_budget(const SurfaceMesh& mesh, size_t target_triangles);
 // Smooth shading for voxel-derived display meshes: each pass replaces every vertex normal by the

@@ -1,7 +1,9 @@
 #pragma once
 // PosedScene: a BodyScene's display meshes skinned by the rig, so the 3D view shows the posed, breathing
-// body. The decimated display skin takes, per vertex, the influences of the nearest vertex of the rig's
-// rest skin (PosedBody::skin(): the same weights the full skin is posed with); every tissue layer takes
+// body. A BodyScene made from the posed body's display body (BodySceneDesc::display, what the hosts do)
+// gives each vertex of the skin and of every layer its owner's weights, diffused over the mesh
+// (smooth_influences), so no triangle spans a contact the pose opens. Otherwise the decimated skin takes
+// the influences of the nearest vertex of the rig's rest skin (PosedBody::skin()) and every tissue layer
 // the ownership field's weights at its rest vertices (OwnershipField::weights_at). Both are skinned with
 // GpuSkinner (all tissue layers in one dispatch, sharing one posed vertex buffer) and drawn straight from
 // GpuSkinner::posed_vertices().
@@ -47,6 +49,8 @@ class PosedScene {
   void fill(const BodyScene& meshes, Scene& scene) const;
   // The posed display skin's bounding box (reads the posed vertices back; after update()).
   Status posed_bounds(glm::dvec3& lo_mm, glm::dvec3& hi_mm) const;
+  // The posed display skin's vertices (read back; after update()), in the order of the BodyScene's skin.
+  Result<std::vector<glm::vec3>> posed_skin_positions() const;
   bool skins_tissues() const;
   uint32_t skin_vertex_count() const;
 

@@ -29,7 +29,8 @@
 #include "sonovox/rig/deformation.h"
 #include "sonovox/rig/skeleton.h"
 #include "sonovox/rig/weights.h"
-#include "sonovox/ultrasound/scanner.h"
+#include "sonovox/gpu/point_mapping.h"
+#include "sonovox/volume/label_volume.h"
 
 namespace sonovox {
 
@@ -107,11 +108,6 @@ class RestMapper {
 std::vector<BoneSphere> build_bone_spheres(const OwnershipField& field);
 Result<std::vector<BoneHull>> build_bone_hulls(const SkinnedMesh& skin, const Deformation& deformation,
                                                const OwnershipField& field);
-
-// snap_to_skin in posed space: moves the probe along its beam to the first posed point whose rest point
-// is body (non-air) tissue. NotFound when no skin lies within search_mm.
-Result<ProbePlacement> snap_to_posed_skin(const RestMapper& mapper, const LabelVolume& body,
-                                          const ProbePlacement& placement, double search_mm = 1000.0);
 
 // The GPU mapping stage (shaders/rig_map.comp) for the Scanner and GPU slices: rewrites posed points into
 // rest points with the mapper's method; points that map outside the body are moved far outside the grid.

@@ -11,6 +11,7 @@
 
 #include "sonovox/result.h"
 #include "sonovox/rig/deformation.h"
+#include "sonovox/rig/display_body.h"
 #include "sonovox/rig/mapping.h"
 #include "sonovox/rig/pose.h"
 #include "sonovox/rig/skeleton.h"
@@ -48,6 +49,9 @@ class PosedBody {
   // The rest skin with weights: the rig's own skinned mesh when it has one, else the marching-cubes skin
   // of the body with automatic weights (built on first use).
   Result<const SkinnedMesh*> skin();
+  // The body cut open at its contacts for display (DisplayBody; built on first use): the display meshes
+  // of the skin and the tissue layers are made from it so a pose never stretches them across a contact.
+  Result<const DisplayBody*> display();
   // A mapper for the current deformation (hull builds its colliders from the posed skin).
   Result<RestMapper> mapper(MappingMode mode);
 
@@ -57,5 +61,11 @@ class PosedBody {
   explicit PosedBody(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+// The rest display meshes of a posed body, as `sonovox pose` exports them: [0] the skin (the rig's own
+// skinned mesh when it has one, else the marching-cubes skin of the display body), then, with `tissues`,
+// one mesh per tissue layer of the display body; marching cubes on the CPU, weights from each vertex's
+// owner (DisplayBody::influences). Skin them with skin_cpu / GpuSkinner for any pose.
+Result<std::vector<SkinnedMesh>> display_layers(PosedBody& posed, bool tissues);
 
 }  // namespace sonovox

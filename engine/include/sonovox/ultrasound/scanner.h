@@ -21,51 +21,14 @@
 #include <vulkan/vulkan.h>
 
 #include "sonovox/gpu/gpu.h"
+#include "sonovox/gpu/point_mapping.h"
 #include "sonovox/result.h"
 #include "sonovox/ultrasound/probe.h"
 #include "sonovox/volume/label_volume.h"
 
 namespace sonovox {
 
-// The per-sample posed -> rest mapping stage. It rewrites, on the GPU, `count` points of `points`
-// (std430 vec4: xyz posed-space mm, w unused) into rest-space mm. The rig's inverse skinning plugs in
-// here. record() is called inside the scanner's command buffer, after the points are written and before
-// they are read (the scanner puts the barriers); the buffer is the same object between calls until
-// its size changes.
-// A lattice of points in a buffer: points[x + dims.x * (y + dims.y * z)], neighbours along each axis close
-// in space. `stride`: a mapping may map every stride-th point per axis exactly and interpolate between
-// them where that is exact enough (RigPointMapping); one that cannot maps every point.
-struct PointGrid {
-  glm::uvec3 dims{1u};
-  glm::uvec3 stride{1u};
-  uint64_t count() const { return uint64_t(dims.x) * dims.y * dims.z; }
-};
-
-class PointMapping {
- public:
-  virtual ~PointMapping() = default;
-  virtual const char* name() const = 0;
-  // True when rest == posed: the scanner then computes the points inside the sample kernel (no points
-  // pass, no points buffer traffic; the same result).
-  virtual bool is_identity() const { return false; }
-  virtual Status record(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::Buffer& points, uint32_t count) = 0;
-  // The same for a lattice of points; the default maps them one by one.
-  virtual Status record_grid(gpu::Context& ctx, VkCommandBuffer cmd, const gpu::Buffer& points,
-                             const PointGrid& grid) {
-    return record(ctx, cmd, points, uint32_t(grid.count()));
-  }
-  // The spacing (mm) between exactly mapped lattice points this mapping wants from record_grid callers;
-  // 0 when it maps every point by itself (then stride 1 everywhere).
-  virtual double grid_spacing_mm() const { return 0.0; }
-};
-
-// Rest pose: posed space is rest space; records nothing.
-class IdentityMapping final : public PointMapping {
- public:
-  const char* name() const override { return "identity"; }
-  bool is_identity() const override { return true; }
-  Status record(gpu::Context&, VkCommandBuffer, const gpu::Buffer&, uint32_t) override { return ok_status(); }
-};
+// PointGrid, PointMapping and IdentityMapping: sonovox/gpu/point_mapping.h.
 
 // rest = posed - offset_mm: a rigidly moved body (the whole body shifted by offset_mm). A real GPU pass
 // (us_map_translate.comp); tests use it to check that speckle moves with the tissue.

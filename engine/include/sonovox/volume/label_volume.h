@@ -67,6 +67,21 @@ class LabelVolume {
   uint8_t label_at(const glm::ivec3& ijk) const;          // 0 outside the grid's data
   uint8_t label_at_world(const glm::dvec3& p_mm) const;   // nearest voxel centre
   IndexBox active_bbox() const;                           // bounding box of non-zero voxels
+  // The labels of every voxel of `box` into out[x + w*(y + h*z)] (box-relative; w, h = box.dims()),
+  // read in parallel. `out` holds at least w*h*d bytes.
+  void read_box(const IndexBox& box, uint8_t* out) const;
+  // Cached point reads for one thread (much faster than label_at for nearby points); the volume must
+  // outlive it and not change meanwhile.
+  class Reader {
+   public:
+    explicit Reader(const LabelVolume& volume);
+    Reader(Reader&&) noexcept;
+    ~Reader();
+    uint8_t at(const glm::ivec3& ijk);  // 0 outside the grid's data
+   private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+  };
   uint64_t active_voxels() const;                         // voxels with a non-zero label
   std::array<uint64_t, 256> label_histogram() const;      // active voxel count per label (0 unused)
   uint64_t memory_bytes() const;                          // the grid's own memory (OpenVDB memUsage)
