@@ -20,14 +20,10 @@
 #include "sonovox/ultrasound/frame_io.h"
 #include "sonovox/ultrasound/scanner.h"
 #include "sonovox/volume/body.h"
+#include "sonovox/median.h"
 
 using namespace sonovox;
 using Clock = std::chrono::steady_clock;
-
-static double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
 
 int main(int argc, char** argv) {
   int frames = 20, runs = 3;

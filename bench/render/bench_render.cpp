@@ -15,15 +15,9 @@
 #include "sonovox/render/renderer.h"
 #include "sonovox/ultrasound/scanner.h"
 #include "sonovox/volume/body.h"
+#include "sonovox/median.h"
 
 using namespace sonovox;
-
-namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string spec = "phantom";

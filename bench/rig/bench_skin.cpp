@@ -20,6 +20,7 @@
 #include "sonovox/rig/skinning.h"
 #include "sonovox/rig/weights.h"
 #include "sonovox/volume/body.h"
+#include "sonovox/median.h"
 
 using namespace sonovox;
 
@@ -27,11 +28,6 @@ namespace {
 
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
 std::string assets_dir() {

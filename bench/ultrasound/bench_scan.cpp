@@ -21,15 +21,9 @@
 #include "sonovox/ultrasound/scanner.h"
 #include "sonovox/rig/posed_body.h"
 #include "sonovox/volume/phantom.h"
+#include "sonovox/median.h"
 
 using namespace sonovox;
-
-namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   int frames = 30;

@@ -45,15 +45,15 @@ Result<Buffer> Buffer::create(const Context& ctx, const BufferDesc& desc) {
 
   // Build the result as we go: its destructor frees what was made if a later step fails.
   Buffer buf;
-  buf.s_.device = device;
-  buf.s_.serial = next_serial();
-  buf.s_.size = desc.size;
-  buf.s_.usage = info.usage;
-  buf.s_.kind = desc.memory;
-  SVX_VK_TRY(vkCreateBuffer(device, &info, nullptr, &buf.s_.buffer), "vkCreateBuffer (" + describe(desc) + ")");
+  buf.s_->device = device;
+  buf.s_->serial = next_serial();
+  buf.s_->size = desc.size;
+  buf.s_->usage = info.usage;
+  buf.s_->kind = desc.memory;
+  SVX_VK_TRY(vkCreateBuffer(device, &info, nullptr, &buf.s_->buffer), "vkCreateBuffer (" + describe(desc) + ")");
 
   VkMemoryRequirements req{};
-  vkGetBufferMemoryRequirements(device, buf.s_.buffer, &req);
+  vkGetBufferMemoryRequirements(device, buf.s_->buffer, &req);
   const bool host = desc.memory == MemoryKind::HostVisible;
   const VkMemoryPropertyFlags required =
       host ? (VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)
@@ -75,10 +75,10 @@ Result<Buffer> Buffer::create(const Context& ctx, const BufferDesc& desc) {
   alloc.pNext = desc.device_address ? &flags : nullptr;
   alloc.allocationSize = req.size;
   alloc.memoryTypeIndex = type;
-  SVX_VK_TRY(allocate_memory(device, &alloc, &buf.s_.memory, desc.debug_name), "vkAllocateMemory (" + describe(desc) + ")");
-  SVX_VK_TRY(vkBindBufferMemory(device, buf.s_.buffer, buf.s_.memory, 0), "vkBindBufferMemory");
+  SVX_VK_TRY(allocate_memory(device, &alloc, &buf.s_->memory, desc.debug_name), "vkAllocateMemory (" + describe(desc) + ")");
+  SVX_VK_TRY(vkBindBufferMemory(device, buf.s_->buffer, buf.s_->memory, 0), "vkBindBufferMemory");
   if (host) {
-    SVX_VK_TRY(vkMapMemory(device, buf.s_.memory, 0, VK_WHOLE_SIZE, 0, &buf.s_.mapped),
+    SVX_VK_TRY(vkMapMemory(device, buf.s_->memory, 0, VK_WHOLE_SIZE, 0, &buf.s_->mapped),
                "vkMapMemory (" + describe(desc) + ")");
   }
   buf.finish(ctx, desc);
@@ -120,14 +120,14 @@ Result<Buffer> Buffer::import_host(const Context& ctx, void* host, VkDeviceSize 
                (desc.device_address ? VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT : 0);
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   Buffer buf;
-  buf.s_.device = device;
-  buf.s_.serial = next_serial();
-  buf.s_.size = size;
-  buf.s_.usage = info.usage;
-  buf.s_.kind = MemoryKind::HostVisible;
-  SVX_VK_TRY(vkCreateBuffer(device, &info, nullptr, &buf.s_.buffer), "vkCreateBuffer (" + what + ")");
+  buf.s_->device = device;
+  buf.s_->serial = next_serial();
+  buf.s_->size = size;
+  buf.s_->usage = info.usage;
+  buf.s_->kind = MemoryKind::HostVisible;
+  SVX_VK_TRY(vkCreateBuffer(device, &info, nullptr, &buf.s_->buffer), "vkCreateBuffer (" + what + ")");
   VkMemoryRequirements req{};
-  vkGetBufferMemoryRequirements(device, buf.s_.buffer, &req);
+  vkGetBufferMemoryRequirements(device, buf.s_->buffer, &req);
   const uint32_t type = find_memory_type(ctx.memory_properties(), req.memoryTypeBits & host_props.memoryTypeBits,
                                          VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, 0);
   if (type == UINT32_MAX || req.size > size) {
@@ -145,9 +145,9 @@ Result<Buffer> Buffer::import_host(const Context& ctx, void* host, VkDeviceSize 
   alloc.pNext = &import;
   alloc.allocationSize = size;
   alloc.memoryTypeIndex = type;
-  SVX_VK_TRY(allocate_memory(device, &alloc, &buf.s_.memory, desc.debug_name), "vkAllocateMemory (import " + what + ")");
-  SVX_VK_TRY(vkBindBufferMemory(device, buf.s_.buffer, buf.s_.memory, 0), "vkBindBufferMemory");
-  buf.s_.mapped = host;
+  SVX_VK_TRY(allocate_memory(device, &alloc, &buf.s_->memory, desc.debug_name), "vkAllocateMemory (import " + what + ")");
+  SVX_VK_TRY(vkBindBufferMemory(device, buf.s_->buffer, buf.s_->memory, 0), "vkBindBufferMemory");
+  buf.s_->mapped = host;
   buf.finish(ctx, desc);
   return buf;
 }
@@ -155,47 +155,30 @@ Result<Buffer> Buffer::import_host(const Context& ctx, void* host, VkDeviceSize 
 void Buffer::finish(const Context& ctx, const BufferDesc& desc) {
   if (desc.device_address) {
     VkBufferDeviceAddressInfo addr{VK_STRUCTURE_TYPE_BUFFER_DEVICE_ADDRESS_INFO};
-    addr.buffer = s_.buffer;
-    s_.address = vkGetBufferDeviceAddress(s_.device, &addr);
+    addr.buffer = s_->buffer;
+    s_->address = vkGetBufferDeviceAddress(s_->device, &addr);
   }
-  ctx.set_debug_name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(s_.buffer), desc.debug_name);
-  ctx.set_debug_name(VK_OBJECT_TYPE_DEVICE_MEMORY, reinterpret_cast<uint64_t>(s_.memory), desc.debug_name);
+  ctx.set_debug_name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(s_->buffer), desc.debug_name);
+  ctx.set_debug_name(VK_OBJECT_TYPE_DEVICE_MEMORY, reinterpret_cast<uint64_t>(s_->memory), desc.debug_name);
 }
 
 Buffer Buffer::wrap(VkDevice device, VkBuffer buffer, VkDeviceMemory memory, VkDeviceSize size,
                     VkBufferUsageFlags usage, MemoryKind kind, void* mapped, VkDeviceAddress address,
                     Ownership ownership) {
   Buffer b;
-  b.s_ = State{device, buffer, memory, size, usage, kind, mapped, address, ownership, next_serial()};
+  b.s_ = Unique<State>(State{device, buffer, memory, size, usage, kind, mapped, address, ownership, next_serial()});
   return b;
 }
 
-Buffer::Buffer(Buffer&& other) noexcept : s_(std::exchange(other.s_, State{})) {}
-
-Buffer& Buffer::operator=(Buffer&& other) noexcept {
-  if (this != &other) {
-    destroy();
-    s_ = std::exchange(other.s_, State{});
-  }
-  return *this;
-}
-
-Buffer::~Buffer() { destroy(); }
-
-void Buffer::destroy() {
-  if (s_.ownership == Ownership::Owned && s_.device != VK_NULL_HANDLE) {
-    s_.device.settle();
-    // vkFreeMemory unmaps implicitly.
-    if (s_.buffer != VK_NULL_HANDLE) vkDestroyBuffer(s_.device, s_.buffer, nullptr);
-    if (s_.memory != VK_NULL_HANDLE) vkFreeMemory(s_.device, s_.memory, nullptr);
-  }
-  s_ = State{};
+void Buffer::State::destroy() const {
+  // vkFreeMemory unmaps implicitly.
+  if (buffer != VK_NULL_HANDLE) vkDestroyBuffer(device, buffer, nullptr);
+  if (memory != VK_NULL_HANDLE) vkFreeMemory(device, memory, nullptr);
 }
 
 Buffer::Released Buffer::release() {
-  Released r{s_.buffer, s_.memory};
-  s_ = State{};
-  return r;
+  const State s = s_.release();
+  return {s.buffer, s.memory};
 }
 
 }  // namespace sonovox::gpu

@@ -24,56 +24,27 @@ Result<CommandPool> CommandPool::create(const Context& ctx, bool transient) {
 
 CommandPool CommandPool::wrap(VkDevice device, VkCommandPool pool, Ownership ownership) {
   CommandPool p;
-  p.device_ = device;
-  p.pool_ = pool;
-  p.ownership_ = ownership;
+  p.pool_ = decltype(p.pool_)::wrap(device, pool, ownership);
   return p;
 }
 
-CommandPool::CommandPool(CommandPool&& other) noexcept
-    : device_(std::exchange(other.device_, VK_NULL_HANDLE)),
-      pool_(std::exchange(other.pool_, VK_NULL_HANDLE)),
-      ownership_(other.ownership_) {}
-
-CommandPool& CommandPool::operator=(CommandPool&& other) noexcept {
-  if (this != &other) {
-    destroy();
-    device_ = std::exchange(other.device_, VK_NULL_HANDLE);
-    pool_ = std::exchange(other.pool_, VK_NULL_HANDLE);
-    ownership_ = other.ownership_;
-  }
-  return *this;
-}
-
-CommandPool::~CommandPool() { destroy(); }
-
-void CommandPool::destroy() {
-  if (pool_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) {
-    device_.settle();
-    vkDestroyCommandPool(device_, pool_, nullptr);
-  }
-  pool_ = VK_NULL_HANDLE;
-}
-
-VkCommandPool CommandPool::release() { return std::exchange(pool_, VK_NULL_HANDLE); }
-
 Result<VkCommandBuffer> CommandPool::allocate() {
-  SVX_CHECK(pool_ != VK_NULL_HANDLE, "allocate() on an empty CommandPool");
+  SVX_CHECK(pool_, "allocate() on an empty CommandPool");
   VkCommandBufferAllocateInfo info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  info.commandPool = pool_;
+  info.commandPool = pool_.handle();
   info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   info.commandBufferCount = 1;
   VkCommandBuffer cmd = VK_NULL_HANDLE;
-  SVX_VK_TRY(vkAllocateCommandBuffers(device_, &info, &cmd), "vkAllocateCommandBuffers");
+  SVX_VK_TRY(vkAllocateCommandBuffers(pool_.device(), &info, &cmd), "vkAllocateCommandBuffers");
   return cmd;
 }
 
 void CommandPool::free(VkCommandBuffer cmd) {
-  if (cmd != VK_NULL_HANDLE && pool_ != VK_NULL_HANDLE) vkFreeCommandBuffers(device_, pool_, 1, &cmd);
+  if (cmd != VK_NULL_HANDLE && pool_) vkFreeCommandBuffers(pool_.device(), pool_.handle(), 1, &cmd);
 }
 
 Status CommandPool::reset() {
-  SVX_VK_TRY(vkResetCommandPool(device_, pool_, 0), "vkResetCommandPool");
+  SVX_VK_TRY(vkResetCommandPool(pool_.device(), pool_.handle(), 0), "vkResetCommandPool");
   return ok_status();
 }
 
@@ -89,43 +60,15 @@ Result<Fence> Fence::create(const Context& ctx, bool signaled) {
 
 Fence Fence::wrap(VkDevice device, VkFence fence, Ownership ownership) {
   Fence f;
-  f.device_ = device;
-  f.fence_ = fence;
-  f.ownership_ = ownership;
+  f.fence_ = decltype(f.fence_)::wrap(device, fence, ownership);
   return f;
 }
 
-Fence::Fence(Fence&& other) noexcept
-    : device_(std::exchange(other.device_, VK_NULL_HANDLE)),
-      fence_(std::exchange(other.fence_, VK_NULL_HANDLE)),
-      ownership_(other.ownership_) {}
-
-Fence& Fence::operator=(Fence&& other) noexcept {
-  if (this != &other) {
-    destroy();
-    device_ = std::exchange(other.device_, VK_NULL_HANDLE);
-    fence_ = std::exchange(other.fence_, VK_NULL_HANDLE);
-    ownership_ = other.ownership_;
-  }
-  return *this;
-}
-
-Fence::~Fence() { destroy(); }
-
-void Fence::destroy() {
-  if (fence_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) {
-    device_.settle();
-    vkDestroyFence(device_, fence_, nullptr);
-  }
-  fence_ = VK_NULL_HANDLE;
-}
-
-VkFence Fence::release() { return std::exchange(fence_, VK_NULL_HANDLE); }
-
 Status Fence::wait(std::chrono::nanoseconds timeout) const {
-  const VkResult r = vkWaitForFences(device_, 1, &fence_, VK_TRUE, static_cast<uint64_t>(timeout.count()));
+  const VkFence handle = fence_.handle();
+  const VkResult r = vkWaitForFences(fence_.device(), 1, &handle, VK_TRUE, static_cast<uint64_t>(timeout.count()));
   if (r == VK_TIMEOUT) {
-    device_.mark_pending();  // whatever uses the work's objects waits for it before freeing them
+    fence_.device_ref().mark_pending();  // whatever uses the work's objects waits for it before freeing them
     const double s = std::chrono::duration<double>(timeout).count();
     return fail(ErrorCode::Timeout, "GPU work did not finish within ", s, " s (the submit timeout: ContextDesc::"
                 "submit_timeout, env SONOVOX_GPU_TIMEOUT=SECONDS; a heavy job on a busy CPU driver may need more)");
@@ -135,14 +78,15 @@ Status Fence::wait(std::chrono::nanoseconds timeout) const {
 }
 
 Result<bool> Fence::signaled() const {
-  const VkResult r = vkGetFenceStatus(device_, fence_);
+  const VkResult r = vkGetFenceStatus(fence_.device(), fence_.handle());
   if (r == VK_SUCCESS) return true;
   if (r == VK_NOT_READY) return false;
   return vk_fail(r, "vkGetFenceStatus");
 }
 
 Status Fence::reset() {
-  SVX_VK_TRY(vkResetFences(device_, 1, &fence_), "vkResetFences");
+  const VkFence handle = fence_.handle();
+  SVX_VK_TRY(vkResetFences(fence_.device(), 1, &handle), "vkResetFences");
   return ok_status();
 }
 

@@ -58,7 +58,7 @@ Result<VkInstance> create_instance(const std::string& app_name, bool validation,
   VkDebugUtilsMessengerCreateInfoEXT messenger = val::messenger_info(log);
   if (validation) {
     // Enabled by name, so it does not depend on VK_INSTANCE_LAYERS being set.
-    if (Status s = val::check_layer_available(); !s) return s.error();
+    SVX_TRY(val::check_layer_available());
     layers.push_back(val::kLayer);
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   }
@@ -288,7 +288,7 @@ Result<Context> Context::create(const ContextDesc& desc) {
         vkGetInstanceProcAddr(im->instance, "vkSetDebugUtilsObjectNameEXT"));
   }
   vkGetPhysicalDeviceMemoryProperties(im->physical, &im->memory);
-  if (Status s = create_submit_objects(*im); !s) return s.error();
+  SVX_TRY(create_submit_objects(*im));
   device_registry::add(im->device, im);
   return Context(std::move(im));
 }

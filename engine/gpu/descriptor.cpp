@@ -83,47 +83,18 @@ Result<DescriptorPool> DescriptorPool::create(const Context& ctx, const Descript
 
 DescriptorPool DescriptorPool::wrap(VkDevice device, VkDescriptorPool pool, Ownership ownership) {
   DescriptorPool p;
-  p.device_ = device;
-  p.pool_ = pool;
-  p.ownership_ = ownership;
+  p.pool_ = decltype(p.pool_)::wrap(device, pool, ownership);
   return p;
 }
 
-DescriptorPool::DescriptorPool(DescriptorPool&& other) noexcept
-    : device_(std::exchange(other.device_, VK_NULL_HANDLE)),
-      pool_(std::exchange(other.pool_, VK_NULL_HANDLE)),
-      ownership_(other.ownership_) {}
-
-DescriptorPool& DescriptorPool::operator=(DescriptorPool&& other) noexcept {
-  if (this != &other) {
-    destroy();
-    device_ = std::exchange(other.device_, VK_NULL_HANDLE);
-    pool_ = std::exchange(other.pool_, VK_NULL_HANDLE);
-    ownership_ = other.ownership_;
-  }
-  return *this;
-}
-
-DescriptorPool::~DescriptorPool() { destroy(); }
-
-void DescriptorPool::destroy() {
-  if (pool_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) {
-    device_.settle();
-    vkDestroyDescriptorPool(device_, pool_, nullptr);
-  }
-  pool_ = VK_NULL_HANDLE;
-}
-
-VkDescriptorPool DescriptorPool::release() { return std::exchange(pool_, VK_NULL_HANDLE); }
-
 Result<VkDescriptorSet> DescriptorPool::allocate(VkDescriptorSetLayout layout) {
-  SVX_CHECK(pool_ != VK_NULL_HANDLE, "allocate() on an empty DescriptorPool");
+  SVX_CHECK(pool_, "allocate() on an empty DescriptorPool");
   VkDescriptorSetAllocateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  info.descriptorPool = pool_;
+  info.descriptorPool = pool_.handle();
   info.descriptorSetCount = 1;
   info.pSetLayouts = &layout;
   VkDescriptorSet set = VK_NULL_HANDLE;
-  const VkResult r = vkAllocateDescriptorSets(device_, &info, &set);
+  const VkResult r = vkAllocateDescriptorSets(pool_.device(), &info, &set);
   if (r == VK_ERROR_OUT_OF_POOL_MEMORY || r == VK_ERROR_FRAGMENTED_POOL) {
     return fail(ErrorCode::OutOfMemory, "descriptor pool exhausted (", vk_result_name(r),
                 "): create it with larger max_sets / max_storage_buffers, or reset() it");
@@ -146,16 +117,16 @@ Result<VkDescriptorSet> DescriptorPool::allocate_storage_set(const Context& ctx,
     if (!seen[i]) return fail(ErrorCode::InvalidArgument, "storage binding ", i, " of the pipeline was not given");
   }
   for (const StorageBinding& b : bindings) {  // before allocating, so a bad binding costs no set
-    if (Status s = check_storage_binding(ctx, b); !s) return s.error();
+    SVX_TRY(check_storage_binding(ctx, b));
   }
   Result<VkDescriptorSet> set = allocate(pipeline.set_layout());
   if (!set) return set;
-  if (Status s = write_storage_buffers(ctx, *set, bindings); !s) return s.error();
+  SVX_TRY(write_storage_buffers(ctx, *set, bindings));
   return set;
 }
 
 Status DescriptorPool::reset() {
-  SVX_VK_TRY(vkResetDescriptorPool(device_, pool_, 0), "vkResetDescriptorPool");
+  SVX_VK_TRY(vkResetDescriptorPool(pool_.device(), pool_.handle(), 0), "vkResetDescriptorPool");
   return ok_status();
 }
 

@@ -59,10 +59,10 @@ Result<Image> Image::create(const Context& ctx, const ImageDesc& desc) {
 
   const VkDevice device = ctx.device();
   Image img;
-  img.s_.device = device;
-  img.s_.desc = desc;
-  img.s_.desc.usage = usage;
-  img.s_.aspect = aspect_of(desc.format);
+  img.s_->device = device;
+  img.s_->desc = desc;
+  img.s_->desc.usage = usage;
+  img.s_->aspect = aspect_of(desc.format);
 
   VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
   info.imageType = VK_IMAGE_TYPE_2D;
@@ -75,10 +75,10 @@ Result<Image> Image::create(const Context& ctx, const ImageDesc& desc) {
   info.usage = usage;
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  SVX_VK_TRY(vkCreateImage(device, &info, nullptr, &img.s_.image), "vkCreateImage (" + describe(desc) + ")");
+  SVX_VK_TRY(vkCreateImage(device, &info, nullptr, &img.s_->image), "vkCreateImage (" + describe(desc) + ")");
 
   VkMemoryRequirements req{};
-  vkGetImageMemoryRequirements(device, img.s_.image, &req);
+  vkGetImageMemoryRequirements(device, img.s_->image, &req);
   uint32_t type = find_memory_type(ctx.memory_properties(), req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0);
   if (type == UINT32_MAX) type = find_memory_type(ctx.memory_properties(), req.memoryTypeBits, 0, 0);
   if (type == UINT32_MAX) {
@@ -87,55 +87,38 @@ Result<Image> Image::create(const Context& ctx, const ImageDesc& desc) {
   VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   alloc.allocationSize = req.size;
   alloc.memoryTypeIndex = type;
-  SVX_VK_TRY(allocate_memory(device, &alloc, &img.s_.memory, desc.debug_name), "vkAllocateMemory (" + describe(desc) + ")");
-  SVX_VK_TRY(vkBindImageMemory(device, img.s_.image, img.s_.memory, 0), "vkBindImageMemory");
+  SVX_VK_TRY(allocate_memory(device, &alloc, &img.s_->memory, desc.debug_name), "vkAllocateMemory (" + describe(desc) + ")");
+  SVX_VK_TRY(vkBindImageMemory(device, img.s_->image, img.s_->memory, 0), "vkBindImageMemory");
 
   if ((usage & kViewUsages) != 0) {
     VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-    view.image = img.s_.image;
+    view.image = img.s_->image;
     view.viewType = VK_IMAGE_VIEW_TYPE_2D;
     view.format = desc.format;
-    view.subresourceRange = {img.s_.aspect, 0, desc.mip_levels, 0, 1};
-    SVX_VK_TRY(vkCreateImageView(device, &view, nullptr, &img.s_.view), "vkCreateImageView (" + describe(desc) + ")");
+    view.subresourceRange = {img.s_->aspect, 0, desc.mip_levels, 0, 1};
+    SVX_VK_TRY(vkCreateImageView(device, &view, nullptr, &img.s_->view), "vkCreateImageView (" + describe(desc) + ")");
   }
-  ctx.set_debug_name(VK_OBJECT_TYPE_IMAGE, reinterpret_cast<uint64_t>(img.s_.image), desc.debug_name);
-  ctx.set_debug_name(VK_OBJECT_TYPE_IMAGE_VIEW, reinterpret_cast<uint64_t>(img.s_.view), desc.debug_name);
+  ctx.set_debug_name(VK_OBJECT_TYPE_IMAGE, reinterpret_cast<uint64_t>(img.s_->image), desc.debug_name);
+  ctx.set_debug_name(VK_OBJECT_TYPE_IMAGE_VIEW, reinterpret_cast<uint64_t>(img.s_->view), desc.debug_name);
   return img;
 }
 
 Image Image::wrap(VkDevice device, VkImage image, VkImageView view, VkDeviceMemory memory, const ImageDesc& desc,
                   Ownership ownership) {
   Image img;
-  img.s_ = State{device, image, view, memory, desc, aspect_of(desc.format), ownership};
+  img.s_ = Unique<State>(State{device, image, view, memory, desc, aspect_of(desc.format), ownership});
   return img;
 }
 
-Image::Image(Image&& other) noexcept : s_(std::exchange(other.s_, State{})) {}
-
-Image& Image::operator=(Image&& other) noexcept {
-  if (this != &other) {
-    destroy();
-    s_ = std::exchange(other.s_, State{});
-  }
-  return *this;
-}
-
-Image::~Image() { destroy(); }
-
-void Image::destroy() {
-  if (s_.ownership == Ownership::Owned && s_.device != VK_NULL_HANDLE) {
-    s_.device.settle();
-    if (s_.view != VK_NULL_HANDLE) vkDestroyImageView(s_.device, s_.view, nullptr);
-    if (s_.image != VK_NULL_HANDLE) vkDestroyImage(s_.device, s_.image, nullptr);
-    if (s_.memory != VK_NULL_HANDLE) vkFreeMemory(s_.device, s_.memory, nullptr);
-  }
-  s_ = State{};
+void Image::State::destroy() const {
+  if (view != VK_NULL_HANDLE) vkDestroyImageView(device, view, nullptr);
+  if (image != VK_NULL_HANDLE) vkDestroyImage(device, image, nullptr);
+  if (memory != VK_NULL_HANDLE) vkFreeMemory(device, memory, nullptr);
 }
 
 Image::Released Image::release() {
-  Released r{s_.image, s_.view, s_.memory};
-  s_ = State{};
-  return r;
+  const State s = s_.release();
+  return {s.image, s.view, s.memory};
 }
 
 void transition_image(VkCommandBuffer cmd, const Image& image, VkImageLayout from, VkImageLayout to) {

@@ -38,38 +38,9 @@ Result<ShaderModule> ShaderModule::create(const Context& ctx, std::span<const ui
 
 ShaderModule ShaderModule::wrap(VkDevice device, VkShaderModule module, Ownership ownership) {
   ShaderModule m;
-  m.device_ = device;
-  m.module_ = module;
-  m.ownership_ = ownership;
+  m.module_ = decltype(m.module_)::wrap(device, module, ownership);
   return m;
 }
-
-ShaderModule::ShaderModule(ShaderModule&& other) noexcept
-    : device_(std::exchange(other.device_, VK_NULL_HANDLE)),
-      module_(std::exchange(other.module_, VK_NULL_HANDLE)),
-      ownership_(other.ownership_) {}
-
-ShaderModule& ShaderModule::operator=(ShaderModule&& other) noexcept {
-  if (this != &other) {
-    destroy();
-    device_ = std::exchange(other.device_, VK_NULL_HANDLE);
-    module_ = std::exchange(other.module_, VK_NULL_HANDLE);
-    ownership_ = other.ownership_;
-  }
-  return *this;
-}
-
-ShaderModule::~ShaderModule() { destroy(); }
-
-void ShaderModule::destroy() {
-  if (module_ != VK_NULL_HANDLE && ownership_ == Ownership::Owned) {
-    device_.settle();
-    vkDestroyShaderModule(device_, module_, nullptr);
-  }
-  module_ = VK_NULL_HANDLE;
-}
-
-VkShaderModule ShaderModule::release() { return std::exchange(module_, VK_NULL_HANDLE); }
 
 // --- ComputePipeline -----------------------------------------------------------------------------
 
@@ -90,9 +61,9 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Comput
 
   const VkDevice device = ctx.device();
   ComputePipeline p;
-  p.s_.device = device;
-  p.s_.storage_buffer_count = desc.storage_buffer_count;
-  p.s_.push_constant_size = desc.push_constant_size;
+  p.s_->device = device;
+  p.s_->storage_buffer_count = desc.storage_buffer_count;
+  p.s_->push_constant_size = desc.push_constant_size;
 
   std::vector<VkDescriptorSetLayoutBinding> bindings(desc.storage_buffer_count);
   for (uint32_t i = 0; i < desc.storage_buffer_count; ++i) {
@@ -101,16 +72,16 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Comput
   VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   set_info.bindingCount = desc.storage_buffer_count;
   set_info.pBindings = bindings.data();
-  SVX_VK_TRY(vkCreateDescriptorSetLayout(device, &set_info, nullptr, &p.s_.set_layout),
+  SVX_VK_TRY(vkCreateDescriptorSetLayout(device, &set_info, nullptr, &p.s_->set_layout),
              "vkCreateDescriptorSetLayout " + name);
 
   const VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, desc.push_constant_size};
   VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   layout_info.setLayoutCount = 1;
-  layout_info.pSetLayouts = &p.s_.set_layout;
+  layout_info.pSetLayouts = &p.s_->set_layout;
   layout_info.pushConstantRangeCount = desc.push_constant_size > 0 ? 1 : 0;
   layout_info.pPushConstantRanges = &push;
-  SVX_VK_TRY(vkCreatePipelineLayout(device, &layout_info, nullptr, &p.s_.layout), "vkCreatePipelineLayout " + name);
+  SVX_VK_TRY(vkCreatePipelineLayout(device, &layout_info, nullptr, &p.s_->layout), "vkCreatePipelineLayout " + name);
 
   std::vector<VkSpecializationMapEntry> entries(desc.specialization.size());
   for (uint32_t i = 0; i < entries.size(); ++i) {
@@ -128,10 +99,10 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Comput
   info.stage.module = module->handle();
   info.stage.pName = desc.entry_point;
   info.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec;
-  info.layout = p.s_.layout;
-  SVX_VK_TRY(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &p.s_.pipeline),
+  info.layout = p.s_->layout;
+  SVX_VK_TRY(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &p.s_->pipeline),
              "vkCreateComputePipelines " + name);
-  ctx.set_debug_name(VK_OBJECT_TYPE_PIPELINE, reinterpret_cast<uint64_t>(p.s_.pipeline), desc.debug_name);
+  ctx.set_debug_name(VK_OBJECT_TYPE_PIPELINE, reinterpret_cast<uint64_t>(p.s_->pipeline), desc.debug_name);
   return p;  // the shader module is no longer needed once the pipeline exists
 }
 
@@ -139,53 +110,36 @@ ComputePipeline ComputePipeline::wrap(VkDevice device, VkPipeline pipeline, VkPi
                                       VkDescriptorSetLayout set_layout, uint32_t storage_buffer_count,
                                       uint32_t push_constant_size, Ownership ownership) {
   ComputePipeline p;
-  p.s_ = State{device, pipeline, layout, set_layout, storage_buffer_count, push_constant_size, ownership};
+  p.s_ = Unique<State>(State{device, pipeline, layout, set_layout, storage_buffer_count, push_constant_size, ownership});
   return p;
 }
 
-ComputePipeline::ComputePipeline(ComputePipeline&& other) noexcept : s_(std::exchange(other.s_, State{})) {}
-
-ComputePipeline& ComputePipeline::operator=(ComputePipeline&& other) noexcept {
-  if (this != &other) {
-    destroy();
-    s_ = std::exchange(other.s_, State{});
-  }
-  return *this;
-}
-
-ComputePipeline::~ComputePipeline() { destroy(); }
-
-void ComputePipeline::destroy() {
-  if (s_.ownership == Ownership::Owned && s_.device != VK_NULL_HANDLE) {
-    s_.device.settle();
-    if (s_.pipeline != VK_NULL_HANDLE) vkDestroyPipeline(s_.device, s_.pipeline, nullptr);
-    if (s_.layout != VK_NULL_HANDLE) vkDestroyPipelineLayout(s_.device, s_.layout, nullptr);
-    if (s_.set_layout != VK_NULL_HANDLE) vkDestroyDescriptorSetLayout(s_.device, s_.set_layout, nullptr);
-  }
-  s_ = State{};
+void ComputePipeline::State::destroy() const {
+  if (pipeline != VK_NULL_HANDLE) vkDestroyPipeline(device, pipeline, nullptr);
+  if (layout != VK_NULL_HANDLE) vkDestroyPipelineLayout(device, layout, nullptr);
+  if (set_layout != VK_NULL_HANDLE) vkDestroyDescriptorSetLayout(device, set_layout, nullptr);
 }
 
 ComputePipeline::Released ComputePipeline::release() {
-  Released r{s_.pipeline, s_.layout, s_.set_layout};
-  s_ = State{};
-  return r;
+  const State s = s_.release();
+  return {s.pipeline, s.layout, s.set_layout};
 }
 
 void ComputePipeline::bind(VkCommandBuffer cmd) const {
-  SVX_CHECK(s_.pipeline != VK_NULL_HANDLE, "bind() on an empty ComputePipeline");
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s_.pipeline);
+  SVX_CHECK(s_->pipeline != VK_NULL_HANDLE, "bind() on an empty ComputePipeline");
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s_->pipeline);
 }
 
 void ComputePipeline::bind_set(VkCommandBuffer cmd, VkDescriptorSet set) const {
   SVX_CHECK(set != VK_NULL_HANDLE, "bind_set() with a null descriptor set");
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s_.layout, 0, 1, &set, 0, nullptr);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s_->layout, 0, 1, &set, 0, nullptr);
 }
 
 void ComputePipeline::push_constants(VkCommandBuffer cmd, const void* data, uint32_t size, uint32_t offset) const {
-  SVX_CHECK(size % 4 == 0 && offset % 4 == 0 && size > 0 && offset + size <= s_.push_constant_size,
+  SVX_CHECK(size % 4 == 0 && offset % 4 == 0 && size > 0 && offset + size <= s_->push_constant_size,
             "push_constants(size ", size, ", offset ", offset, ") outside the pipeline's push range of ",
-            s_.push_constant_size, " bytes (offset and size must be multiples of 4)");
-  vkCmdPushConstants(cmd, s_.layout, VK_SHADER_STAGE_COMPUTE_BIT, offset, size, data);
+            s_->push_constant_size, " bytes (offset and size must be multiples of 4)");
+  vkCmdPushConstants(cmd, s_->layout, VK_SHADER_STAGE_COMPUTE_BIT, offset, size, data);
 }
 
 }  // namespace sonovox::gpu

@@ -185,7 +185,7 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
   const size_t leaves0 = mode.skin ? leaves : std::min<uint64_t>(leaves, sh::kMcLeavesPerBinding);
   const size_t leaf_bytes = mode.skin ? 64 : 512;
   for (uint32_t i = 0; i < kBindings; ++i) {
-    if (Status s = buf.set(ctx, i, 16, "mc unused"); !s) return s.error();
+    SVX_TRY(buf.set(ctx, i, 16, "mc unused"));
   }
   for (Status s : {buf.set(ctx, sh::kMcBindingNeighbors, bricks.neighbors.size() * 4, "mc neighbors", bricks.neighbors.data()),
                    buf.set(ctx, sh::kMcBindingOwners, owners.size() * 4, "mc owners", owners.data()),
@@ -218,7 +218,7 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
   if (mode.skin) {
     pairs = skin_pairs(n);
   } else {
-    if (Status s = buf.set(ctx, sh::kMcBindingLabelSets, size_t(n) * 32, "mc label sets"); !s) return s.error();
+    SVX_TRY(buf.set(ctx, sh::kMcBindingLabelSets, size_t(n) * 32, "mc label sets"));
     auto set = make_set(ctx, *pool, pipes->labels, buf.bindings());
     if (!set) return set.error();
     auto timer = gpu::TimestampPool::create(ctx, 1);
@@ -232,10 +232,10 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
       return ok_status();
     });
     if (!st) return st.error();
-    if (Status s = read_stages(*timer, timing); !s) return s.error();
+    SVX_TRY(read_stages(*timer, timing));
     pairs = label_pairs(static_cast<const uint32_t*>(buf.b[sh::kMcBindingLabelSets].mapped()), n, mode);
-    if (Status s = buf.set(ctx, sh::kMcBindingBlockPairs, pairs.block_pairs.size() * 4, "mc block pairs", pairs.block_pairs.data()); !s) return s.error();
-    if (Status s = buf.set(ctx, sh::kMcBindingPairEntries, pairs.entries.size() * 4, "mc pair entries", pairs.entries.data()); !s) return s.error();
+    SVX_TRY(buf.set(ctx, sh::kMcBindingBlockPairs, pairs.block_pairs.size() * 4, "mc block pairs", pairs.block_pairs.data()));
+    SVX_TRY(buf.set(ctx, sh::kMcBindingPairEntries, pairs.entries.size() * 4, "mc pair entries", pairs.entries.data()));
   }
   const uint32_t np = uint32_t(pairs.pairs.size());
   if (np == 0) return empty;
@@ -273,13 +273,13 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
     return ok_status();
   });
   if (!st) return st.error();
-  if (Status s = read_stages(*timer1, timing); !s) return s.error();
+  SVX_TRY(read_stages(*timer1, timing));
   const auto offsets_span = buf.b[sh::kMcBindingOffsets].mapped_span<uint32_t>();
   const std::vector<uint32_t> offsets(offsets_span.begin(), offsets_span.begin() + long(np + 1) * 2);
   const uint64_t nv = offsets[size_t(np) * 2], nt = offsets[size_t(np) * 2 + 1];
   std::vector<uint32_t> layer_base(256, 0u);
   for (uint32_t l = 0; l < 256; ++l) layer_base[l] = offsets[size_t(pairs.label_first[l]) * 2];
-  if (Status s = buf.set(ctx, sh::kMcBindingLayerBase, 256 * 4, "mc layer bases", layer_base.data()); !s) return s.error();
+  SVX_TRY(buf.set(ctx, sh::kMcBindingLayerBase, 256 * 4, "mc layer bases", layer_base.data()));
   // In place where the device imports host memory (any failure there: the shared buffers).
   McOutputs out;
   if (!gpu_copy_outputs_for_tests()) {
@@ -342,7 +342,7 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
     return ok_status();
   });
   if (!st) return st.error();
-  if (Status s = read_stages(*timer2, timing); !s) return s.error();
+  SVX_TRY(read_stages(*timer2, timing));
   if (timing) timing->outputs_in_place = out.in_place;
   if (out.in_place) return mc_finish_in_place(std::move(out), volume);
   return mc_unpack(pairs, offsets, buf.b[sh::kMcBindingPositions], buf.b[sh::kMcBindingNormals],

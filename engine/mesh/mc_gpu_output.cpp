@@ -146,7 +146,7 @@ Status check_indices(const MeshSet& set) {
 
 Result<MeshSet> mc_finish_in_place(McOutputs&& out, const LabelVolume& volume) {
   out.layer.clear();  // the buffers go before the memory they import
-  if (Status s = check_indices(out.set); !s) return s.error();
+  SVX_TRY(check_indices(out.set));
   name_layers(out.set, volume.tissues());
   return std::move(out.set);
 }
@@ -170,7 +170,7 @@ Result<MeshSet> mc_unpack(const McPairs& pairs, const std::vector<uint32_t>& off
     if (job % 3 == 2) m.indices.assign(gi + r.t0 * 3, gi + r.t1 * 3);
   });
   for (size_t i = 0; i < ranges.size(); ++i) set.layers[i].label = skin ? kSkinLayer : ranges[i].label;
-  if (Status s = check_indices(set); !s) return s.error();
+  SVX_TRY(check_indices(set));
   name_layers(set, volume.tissues());
   return set;
 }

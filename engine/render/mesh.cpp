@@ -44,8 +44,8 @@ Result<GpuMesh> GpuMesh::upload(gpu::Context& ctx, const std::vector<glm::vec3>&
                                       .usage = VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                       .debug_name = debug_name});
   if (!ib) return ib.error();
-  if (Status s = gpu::upload(ctx, *vb, std::span<const sh::RenderVertexGpu>(verts)); !s) return s.error();
-  if (Status s = gpu::upload(ctx, *ib, std::span<const uint32_t>(indices)); !s) return s.error();
+  SVX_TRY(gpu::upload(ctx, *vb, std::span<const sh::RenderVertexGpu>(verts)));
+  SVX_TRY(gpu::upload(ctx, *ib, std::span<const uint32_t>(indices)));
   m.vertices_ = std::move(*vb);
   m.indices_ = std::move(*ib);
   m.vertex_count_ = uint32_t(positions.size());

@@ -161,7 +161,7 @@ Result<PosedScene> PosedScene::create(gpu::Context& ctx, const BodyScene& meshes
                                          .debug_name = "posed tissue indices"});
       if (!b) return b.error();
       if (!idx.empty()) {
-        if (Status s = gpu::upload(ctx, *b, std::span<const uint32_t>(idx)); !s) return s.error();
+        SVX_TRY(gpu::upload(ctx, *b, std::span<const uint32_t>(idx)));
       }
       impl->layer_indices.push_back(std::move(*b));
       impl->layer_index_counts.push_back(uint32_t(idx.size()));

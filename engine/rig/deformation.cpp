@@ -135,7 +135,7 @@ gpu::shader::RigBreathGpu to_gpu(const BreathField& f) {
 
 Result<Deformation> evaluate_deformation(const Rig& rig, const Pose& pose, const BreathState& breath) {
   const Skeleton& sk = rig.skeleton;
-  if (Status st = check_pose(sk, pose); !st) return st.error();
+  SVX_TRY(check_pose(sk, pose));
   if (!std::isfinite(breath.phase)) {
     return fail(ErrorCode::InvalidArgument, "breathing phase ", breath.phase, " is not finite");
   }

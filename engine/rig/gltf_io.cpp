@@ -526,7 +526,7 @@ Result<Rig> rig_from_model(const tinygltf::Model& m, const std::string& name) {
     j.rest_translation = 1000.0 * body_dir(t->t);
     j.rest_rotation = glm::dquat(t->r.w, body_dir({t->r.x, t->r.y, t->r.z}));
     j.rest_scale = body_dir(t->s);
-    if (Status st = read_joint_extras(node, node_index, j); !st) return st.error();
+    SVX_TRY(read_joint_extras(node, node_index, j));
     if (!ibm.empty()) {
       glm::dmat4 g;
       for (int e = 0; e < 16; ++e) g[e / 4][e % 4] = ibm[size_t(k) * 16 + size_t(e)];
@@ -548,7 +548,7 @@ Result<Rig> rig_from_model(const tinygltf::Model& m, const std::string& name) {
   // The breathing description: skin 0's extras, or the root joint node's (what save_rig writes).
   const int root_node = skin.joints[size_t(order[0])];
   if (skin.extras.IsObject() && skin.extras.Has("sonovox_breathing")) {
-    if (Status st = read_breathing(skin.extras, name + ": skin 0", rig.breathing); !st) return st.error();
+    SVX_TRY(read_breathing(skin.extras, name + ": skin 0", rig.breathing));
   } else if (Status st = read_breathing(m.nodes[size_t(root_node)].extras, name + ": node " + std::to_string(root_node),
                                         rig.breathing);
              !st) {
@@ -562,7 +562,7 @@ Result<Rig> rig_from_model(const tinygltf::Model& m, const std::string& name) {
       return fail(ErrorCode::InvalidArgument, name, ": node ", i, " refers to mesh ", node.mesh, ", which does not exist");
     }
     SkinnedMesh sm;
-    if (Status st = read_skin_mesh(m, name, node.mesh, new_index, sm); !st) return st.error();
+    SVX_TRY(read_skin_mesh(m, name, node.mesh, new_index, sm));
     rig.skin = std::move(sm);
     break;
   }

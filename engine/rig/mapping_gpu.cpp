@@ -107,7 +107,7 @@ Result<std::unique_ptr<RigPointMapping>> RigPointMapping::create(gpu::Context& c
   auto grid = gpu::Buffer::create(ctx, {.size = bytes, .debug_name = "rig owners nano grid"});
   if (!grid) return grid.error();
   im.grid = std::move(*grid);
-  if (Status st = gpu::upload(ctx, im.grid, nano->words.data(), bytes); !st) return st.error();
+  SVX_TRY(gpu::upload(ctx, im.grid, nano->words.data(), bytes));
   im.field_origin_voxel = glm::dvec4(nano->origin_mm, nano->voxel_mm);
   im.grid_spacing_mm = 2.0 * nano->voxel_mm;
   return m;
@@ -264,13 +264,13 @@ Result<std::vector<glm::vec4>> RigPointMapping::map_points(gpu::Context& ctx, co
   const VkDeviceSize bytes = points.size() * sizeof(glm::vec4);
   auto buf = gpu::Buffer::create(ctx, {.size = bytes, .debug_name = "rig map points"});
   if (!buf) return buf.error();
-  if (Status st = gpu::upload(ctx, *buf, points.data(), bytes); !st) return st.error();
+  SVX_TRY(gpu::upload(ctx, *buf, points.data(), bytes));
   Status st = ctx.submit_and_wait([&](VkCommandBuffer cmd) {
     return grid ? record_grid(ctx, cmd, *buf, *grid) : record(ctx, cmd, *buf, uint32_t(points.size()));
   });
   if (!st) return st.error();
   std::vector<glm::vec4> out(points.size());
-  if (Status rs = gpu::readback(ctx, *buf, out.data(), bytes); !rs) return rs.error();
+  SVX_TRY(gpu::readback(ctx, *buf, out.data(), bytes));
   impl_->bound = impl_->grid_bound = 0;  // the temporary buffer is gone; rebind next time
   return out;
 }

@@ -65,7 +65,7 @@ PosedBody& PosedBody::operator=(PosedBody&&) noexcept = default;
 PosedBody::~PosedBody() = default;
 
 Result<PosedBody> PosedBody::create(const LabelVolume& body, Rig rig, const PosedBodyOptions& options) {
-  if (Status st = rig.skeleton.validate(); !st) return st.error();
+  SVX_TRY(rig.skeleton.validate());
   auto impl = std::make_unique<Impl>();
   impl->body = &body;
   impl->options = options;

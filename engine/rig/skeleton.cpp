@@ -186,7 +186,7 @@ Result<Rig> make_humanoid_rig(const std::vector<std::pair<std::string, glm::dvec
     j.radius_mm = spec.radius_mm;
     rig.skeleton.joints.push_back(j);
   }
-  if (Status st = rig.skeleton.validate(); !st) return st.error();
+  SVX_TRY(rig.skeleton.validate());
   return rig;
 }
 

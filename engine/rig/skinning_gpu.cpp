@@ -111,9 +111,9 @@ Result<GpuSkinner> GpuSkinner::create(gpu::Context& ctx, const SkinnedMesh& mesh
   impl->rest = std::move(rest_buf).value();
   impl->posed = std::move(posed).value();
   impl->indices = std::move(indices).value();
-  if (auto s = gpu::upload(ctx, impl->rest, std::span<const sh::SkinRestVertexGpu>(rest)); !s) return s.error();
+  SVX_TRY(gpu::upload(ctx, impl->rest, std::span<const sh::SkinRestVertexGpu>(rest)));
   if (!mesh.mesh.indices.empty()) {
-    if (auto s = gpu::upload(ctx, impl->indices, std::span<const uint32_t>(mesh.mesh.indices)); !s) return s.error();
+    SVX_TRY(gpu::upload(ctx, impl->indices, std::span<const uint32_t>(mesh.mesh.indices)));
   }
   // Chunks: as many vertices as one binding of the posed buffer holds, a multiple of 256 so that every
   // chunk's offsets meet any storage offset alignment.
@@ -193,7 +193,7 @@ uint32_t GpuSkinner::index_count() const { return impl_->index_count; }
 
 Result<PosedMesh> GpuSkinner::read_back() const {
   std::vector<sh::SkinVertexGpu> verts(impl_->vertex_count);
-  if (auto s = gpu::readback(*impl_->ctx, impl_->posed, std::span<sh::SkinVertexGpu>(verts)); !s) return s.error();
+  SVX_TRY(gpu::readback(*impl_->ctx, impl_->posed, std::span<sh::SkinVertexGpu>(verts)));
   PosedMesh out;
   out.positions_mm.resize(verts.size());
   out.normals.resize(verts.size());

@@ -36,7 +36,7 @@ bool is_identity_deformation(const Deformation& d) {
 
 Result<ProbePlacement> snap_to_posed_skin(const RestMapper& mapper, const LabelVolume& body,
                                           const ProbePlacement& placement, double search_mm) {
-  if (Status st = validate(placement); !st) return st.error();
+  SVX_TRY(validate(placement));
   const ProbeFrame f = make_probe_frame(placement);
   auto is_body = [&](const glm::dvec3& p) {
     const auto q = mapper.map(p);
@@ -114,7 +114,7 @@ Result<ScanSession> ScanSession::create(gpu::Context& ctx, const LabelVolume& bo
   auto s = create(ctx, body);
   if (!s) return s.error();
   s->impl_->mode = mode;
-  if (Status st = s->attach_rig(std::move(posed)); !st) return st.error();
+  SVX_TRY(s->attach_rig(std::move(posed)));
   return s;
 }
 

@@ -211,7 +211,7 @@ FanGeometry fan_geometry(const ProbeDesc& p) {
 }
 
 Result<ProbePlacement> snap_to_skin(const LabelVolume& body, const ProbePlacement& placement, double search_mm) {
-  if (Status st = validate(placement); !st) return st.error();
+  SVX_TRY(validate(placement));
   const glm::dvec3 b = glm::normalize(placement.beam);
   const double step = 0.25 * body.voxel_mm();
   const glm::dvec3 p0 = placement.position_mm;

@@ -106,12 +106,12 @@ Result<Scanner> Scanner::create(gpu::Context& ctx, const LabelVolume& body) {
   auto grid = gpu::Buffer::create(ctx, {.size = grid_bytes, .debug_name = "us nano grid"});
   if (!grid) return grid.error();
   impl->grid = std::move(*grid);
-  if (Status st = gpu::upload(ctx, impl->grid, nano->words.data(), grid_bytes); !st) return st.error();
+  SVX_TRY(gpu::upload(ctx, impl->grid, nano->words.data(), grid_bytes));
   const auto block = usi::tissue_block(body.tissues());
   auto tissues = gpu::Buffer::create(ctx, {.size = sizeof(block), .debug_name = "us tissues"});
   if (!tissues) return tissues.error();
   impl->tissues = std::move(*tissues);
-  if (Status st = gpu::upload(ctx, impl->tissues, block.data(), sizeof(block)); !st) return st.error();
+  SVX_TRY(gpu::upload(ctx, impl->tissues, block.data(), sizeof(block)));
   auto params = gpu::Buffer::create(ctx, {.size = sizeof(shader::UsParams), .memory = gpu::MemoryKind::HostVisible,
                                           .debug_name = "us params"});
   if (!params) return params.error();
@@ -221,7 +221,7 @@ Status Scanner::Impl::record(VkCommandBuffer cmd, const shader::UsParams& u) {
 
 Result<UltrasoundFrame> Scanner::scan(const ProbeDesc& probe, const ProbePlacement& placement,
                                       const ScanOptions& options) {
-  if (Status st = validate(probe, placement); !st) return st.error();
+  SVX_TRY(validate(probe, placement));
   Impl& m = *impl_;
   UltrasoundFrame f;
   f.frame = make_probe_frame(placement);
@@ -229,7 +229,7 @@ Result<UltrasoundFrame> Scanner::scan(const ProbeDesc& probe, const ProbePlaceme
   const shader::UsParams u = usi::make_params(probe, f.frame, m.origin_mm, m.voxel_mm);
   const Shape shape{uint64_t(u.lines) * u.phys_samples * u.elevation_samples, uint64_t(u.lines) * u.phys_samples,
                     uint64_t(u.lines) * u.samples, uint64_t(u.image_width) * u.image_height, u.samples};
-  if (Status st = m.ensure_buffers(shape); !st) return st.error();
+  SVX_TRY(m.ensure_buffers(shape));
   std::memcpy(m.params.mapped(), &u, sizeof(u));
   const usi::AxialKernel kernel = usi::axial_kernel(probe);
   std::memcpy(m.taps.mapped(), kernel.taps.data(), kernel.taps.size() * sizeof(glm::vec4));

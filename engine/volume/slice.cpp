@@ -32,7 +32,7 @@ Status validate(const SliceDesc& d) {
 }
 
 Result<LabelImage> sample_slice(const LabelVolume& volume, const SliceDesc& d, const PointMapFn& map) {
-  if (Status st = validate(d); !st) return st.error();
+  SVX_TRY(validate(d));
   const glm::dvec3 n = glm::normalize(d.normal);
   const glm::dvec3 up = glm::normalize(d.up - glm::dot(d.up, n) * n);
   // Right-handed image frame: right = up x normal, so a viewer looking along -normal sees +right to the right.

@@ -55,7 +55,7 @@ Result<LabelVolume> read_vdb(const std::string& path) {
     return fail(ErrorCode::InvalidArgument, path, ": empty file (0 bytes), not a .vdb");
   }
   const uint64_t size = std::filesystem::file_size(path, ec);
-  if (Status st = volume_internal::check_vdb_layout(path, size, LabelGrid::gridType()); !st) return st.error();
+  SVX_TRY(volume_internal::check_vdb_layout(path, size, LabelGrid::gridType()));
   openvdb::GridBase::Ptr base;
   try {
     openvdb::io::File file(path);

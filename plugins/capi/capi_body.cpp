@@ -11,35 +11,12 @@ using namespace sonovox;
 extern "C" {
 
 SVX_API svx_status svx_body_load(svx_context* ctx, const char* spec, svx_body** out_body) {
-  constexpr const char* fn = "svx_body_load";
-  return ci::guard(ctx, fn, [&]() -> svx_status {
-    if (ctx == nullptr) return ci::null_arg(nullptr, fn, "ctx");
-    if (out_body == nullptr) return ci::null_arg(ctx, fn, "out_body");
-    *out_body = nullptr;
-    if (spec == nullptr) return ci::null_arg(ctx, fn, "spec");
-    auto volume = load_body(spec);
-    if (!volume) return ci::set_error(ctx, ci::to_status(volume.error().code), std::string(fn) + ": " + volume.error().message);
-    auto body = std::make_unique<svx_body>();
-    body->ctx = ctx;
-    body->volume = std::move(volume).value();
-    *out_body = body.release();
-    ++ctx->live_handles;
-    return SVX_OK;
-  });
+  return ci::load_handle(ctx, "svx_body_load", spec, "spec", out_body, "out_body", &svx_body::volume,
+                         [](const char* s) { return load_body(s); });
 }
 
 SVX_API svx_status svx_body_destroy(svx_body* body) {
-  return ci::guard(body ? body->ctx : nullptr, "svx_body_destroy", [&]() -> svx_status {
-    if (body == nullptr) return SVX_OK;
-    if (int n = body->users.load(); n > 0) {
-      return ci::set_error(body->ctx, SVX_ERROR_INVALID_ARGUMENT,
-                           "svx_body_destroy: " + std::to_string(n) + " simulator(s) made with this body still live; "
-                           "svx_simulator_destroy them first (nothing was destroyed)");
-    }
-    --body->ctx->live_handles;
-    delete body;
-    return SVX_OK;
-  });
+  return ci::destroy_shared_handle(body, "svx_body_destroy", "body");
 }
 
 SVX_API svx_status svx_body_get_info(svx_body* body, svx_body_info* out) {

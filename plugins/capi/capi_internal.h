@@ -140,6 +140,44 @@ inline svx_status null_arg(svx_context* ctx, const char* function, const char* w
   return set_error(ctx, SVX_ERROR_INVALID_ARGUMENT, std::string(function) + ": " + what + " is NULL");
 }
 
+// svx_body_load / svx_rig_load: checks the arguments, loads `spec` (argument `spec_name`) with `load`, keeps
+// the value in a new handle's `member` and counts the handle as live on ctx.
+template <class H, class V, class Load>
+svx_status load_handle(svx_context* ctx, const char* fn, const char* spec, const char* spec_name, H** out,
+                       const char* out_name, V H::*member, Load&& load) {
+  return guard(ctx, fn, [&]() -> svx_status {
+    if (ctx == nullptr) return null_arg(nullptr, fn, "ctx");
+    if (out == nullptr) return null_arg(ctx, fn, out_name);
+    *out = nullptr;
+    if (spec == nullptr) return null_arg(ctx, fn, spec_name);
+    auto value = load(spec);
+    if (!value) return set_error(ctx, to_status(value.error().code), std::string(fn) + ": " + value.error().message);
+    auto h = std::make_unique<H>();
+    h->ctx = ctx;
+    (*h).*member = std::move(value).value();
+    *out = h.release();
+    ++ctx->live_handles;
+    return SVX_OK;
+  });
+}
+
+// svx_body_destroy / svx_rig_destroy: NULL is a no-op; refused (nothing destroyed) while a simulator made
+// with the handle (`what`) lives.
+template <class H>
+svx_status destroy_shared_handle(H* h, const char* fn, const char* what) {
+  return guard(h ? h->ctx : nullptr, fn, [&]() -> svx_status {
+    if (h == nullptr) return SVX_OK;
+    if (int n = h->users.load(); n > 0) {
+      return set_error(h->ctx, SVX_ERROR_INVALID_ARGUMENT,
+                       std::string(fn) + ": " + std::to_string(n) + " simulator(s) made with this " + what +
+                           " still live; svx_simulator_destroy them first (nothing was destroyed)");
+    }
+    --h->ctx->live_handles;
+    delete h;
+    return SVX_OK;
+  });
+}
+
 // Probe and placement conversions (validated by the engine's validate()).
 svx_status to_probe(svx_context* ctx, const char* function, const svx_probe_desc* in, ProbeDesc& out);
 svx_status to_placement(svx_context* ctx, const char* function, const svx_placement* in, ProbePlacement& out,

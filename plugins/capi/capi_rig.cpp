@@ -86,7 +86,7 @@ Status slice_point_map(svx_simulator& sim, PointMapFn& map) {
 
 Result<ProbePlacement> snap_posed(svx_simulator& sim, const ProbePlacement& at, double search_mm) {
   if (at_rest(sim)) return snap_to_skin(sim.body->volume, at, search_mm);
-  if (Status st = update_rig_state(sim); !st) return st.error();
+  SVX_TRY(update_rig_state(sim));
   return sim.session->snap_to_skin(at, search_mm);
 }
 
@@ -111,40 +111,32 @@ svx_status need_rig(svx_simulator* sim, const char* fn) {
                                          "can only be scanned in its rest pose");
 }
 
+// svx_simulator_set_pose_json / _file: NULL goes back to the rest pose; otherwise `load(arg)` is the pose.
+template <class Load>
+svx_status set_pose_from(svx_simulator* sim, const char* fn, const char* arg, Load&& load) {
+  return ci::guard(sim ? sim->ctx : nullptr, fn, [&]() -> svx_status {
+    if (sim == nullptr) return ci::null_arg(nullptr, fn, "sim");
+    if (svx_status st = need_rig(sim, fn); st != SVX_OK) return st;
+    if (arg == nullptr) {
+      sim->pose = Pose{};
+      sim->rig_dirty = true;
+      return SVX_OK;
+    }
+    return set_pose(sim, fn, load(arg));
+  });
+}
+
 }  // namespace
 
 extern "C" {
 
 SVX_API svx_status svx_rig_load(svx_context* ctx, const char* path, svx_rig** out_rig) {
-  constexpr const char* fn = "svx_rig_load";
-  return ci::guard(ctx, fn, [&]() -> svx_status {
-    if (ctx == nullptr) return ci::null_arg(nullptr, fn, "ctx");
-    if (out_rig == nullptr) return ci::null_arg(ctx, fn, "out_rig");
-    *out_rig = nullptr;
-    if (path == nullptr) return ci::null_arg(ctx, fn, "path");
-    auto rig = load_rig_spec(path);
-    if (!rig) return ci::set_error(ctx, ci::to_status(rig.error().code), std::string(fn) + ": " + rig.error().message);
-    auto h = std::make_unique<svx_rig>();
-    h->ctx = ctx;
-    h->rig = std::move(rig).value();
-    *out_rig = h.release();
-    ++ctx->live_handles;
-    return SVX_OK;
-  });
+  return ci::load_handle(ctx, "svx_rig_load", path, "path", out_rig, "out_rig", &svx_rig::rig,
+                         [](const char* p) { return load_rig_spec(p); });
 }
 
 SVX_API svx_status svx_rig_destroy(svx_rig* rig) {
-  return ci::guard(rig ? rig->ctx : nullptr, "svx_rig_destroy", [&]() -> svx_status {
-    if (rig == nullptr) return SVX_OK;
-    if (int n = rig->users.load(); n > 0) {
-      return ci::set_error(rig->ctx, SVX_ERROR_INVALID_ARGUMENT,
-                           "svx_rig_destroy: " + std::to_string(n) + " simulator(s) made with this rig still live; "
-                           "svx_simulator_destroy them first (nothing was destroyed)");
-    }
-    --rig->ctx->live_handles;
-    delete rig;
-    return SVX_OK;
-  });
+  return ci::destroy_shared_handle(rig, "svx_rig_destroy", "rig");
 }
 
 SVX_API svx_status svx_rig_joint_count(svx_rig* rig, uint32_t* out_count) {
@@ -178,31 +170,13 @@ SVX_API svx_status svx_rig_joint_name(svx_rig* rig, uint32_t index, char* buffer
 }
 
 SVX_API svx_status svx_simulator_set_pose_json(svx_simulator* sim, const char* json) {
-  constexpr const char* fn = "svx_simulator_set_pose_json";
-  return ci::guard(sim ? sim->ctx : nullptr, fn, [&]() -> svx_status {
-    if (sim == nullptr) return ci::null_arg(nullptr, fn, "sim");
-    if (svx_status st = need_rig(sim, fn); st != SVX_OK) return st;
-    if (json == nullptr) {
-      sim->pose = Pose{};
-      sim->rig_dirty = true;
-      return SVX_OK;
-    }
-    return set_pose(sim, fn, parse_pose_json(json, "pose JSON"));
-  });
+  return set_pose_from(sim, "svx_simulator_set_pose_json", json,
+                       [](const char* j) { return parse_pose_json(j, "pose JSON"); });
 }
 
 SVX_API svx_status svx_simulator_set_pose_file(svx_simulator* sim, const char* path) {
-  constexpr const char* fn = "svx_simulator_set_pose_file";
-  return ci::guard(sim ? sim->ctx : nullptr, fn, [&]() -> svx_status {
-    if (sim == nullptr) return ci::null_arg(nullptr, fn, "sim");
-    if (svx_status st = need_rig(sim, fn); st != SVX_OK) return st;
-    if (path == nullptr) {
-      sim->pose = Pose{};
-      sim->rig_dirty = true;
-      return SVX_OK;
-    }
-    return set_pose(sim, fn, load_pose_spec(path));  // a path or a shipped pose's name
-  });
+  // a path or a shipped pose's name
+  return set_pose_from(sim, "svx_simulator_set_pose_file", path, [](const char* p) { return load_pose_spec(p); });
 }
 
 SVX_API svx_status svx_simulator_set_breath(svx_simulator* sim, double phase, svx_breath_model model) {

@@ -176,7 +176,7 @@ Result<FrameSpec> parse_plan_line(const std::string& text, uint64_t index, const
   f.id = j.contains("id") ? (j["id"].is_string() ? j["id"].get<std::string>() : j["id"].dump()) : default_id(index);
   if (!safe_id(f.id)) return fail(ErrorCode::InvalidArgument, where, ".id '", f.id, "': use letters, digits, _ - .");
   if (j.contains("probe")) {
-    if (Status st = apply_probe_json(j["probe"], f.probe, where + ".probe"); !st) return st.error();
+    SVX_TRY(apply_probe_json(j["probe"], f.probe, where + ".probe"));
   }
   if (j.contains("seed")) {
     if (!j["seed"].is_number_unsigned()) return fail(ErrorCode::InvalidArgument, where, ".seed: expected an integer");
@@ -355,7 +355,7 @@ Result<FrameSpec> random_frame(const LabelVolume& body, const BodyFrame& b, uint
       f.breath_phase = rng.uniform(0.0, 1.0);
       if (fixed_breath) f.breath_phase = *fixed_breath;  // drawn all the same: frame i's other draws stay
     }
-    if (Status st = validate(f.probe); !st) return st.error();
+    SVX_TRY(validate(f.probe));
     return f;
   }
   return fail(ErrorCode::NotFound, "random frame ", index, ": no skin found in 32 tries (is the body a whole body?)");

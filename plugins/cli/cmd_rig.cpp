@@ -79,7 +79,7 @@ Result<Rig> rig_from_joints_json(const std::string& path) {
       }
       if (!known) return fail(ErrorCode::InvalidArgument, path, ": breathing.", it.key(), " is not a known number field");
     }
-    if (auto f = make_breath_field(*rig, 1.0); !f) return f.error();
+    SVX_TRY(make_breath_field(*rig, 1.0));
   }
   return rig;
 }

@@ -73,7 +73,7 @@ Result<ProbeDesc> probe_from_args(const Args& a) {
   auto type = parse_probe_type(a.value("--probe") ? *a.value("--probe") : "convex");
   if (!type) return type.error();
   ProbeDesc probe = probe_preset(*type);
-  if (Status st = apply_probe_options(a, probe); !st) return st.error();
+  SVX_TRY(apply_probe_options(a, probe));
   return probe;
 }
 
@@ -87,7 +87,7 @@ Result<ProbePlacement> placement_from_args(const Args& a) {
     if (!v) return v.error();
     *o.dst = *v;
   }
-  if (Status st = validate(at); !st) return st.error();
+  SVX_TRY(validate(at));
   return at;
 }
 

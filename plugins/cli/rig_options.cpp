@@ -47,7 +47,7 @@ Result<PosedBody> make_posed_body(const LabelVolume& body, const RigRequest& req
   }
   auto posed = PosedBody::create(body, std::move(*rig));
   if (!posed) return posed.error();
-  if (Status st = posed->set_pose(pose, request.breath); !st) return st.error();
+  SVX_TRY(posed->set_pose(pose, request.breath));
   return posed;
 }
 

@@ -9,15 +9,10 @@
 #include "imgui.h"
 #include "imgui_impl_vulkan.h"
 #include "sim_app_internal.h"
+#include "sonovox/median.h"
 
 namespace sonovox::sim {
 namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 double ms_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();

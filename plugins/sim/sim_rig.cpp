@@ -24,8 +24,8 @@ Result<std::unique_ptr<SimRig>> SimRig::create(const std::string& rig_spec, Scan
   r->mode_ = o.mapping;
   auto posed = PosedBody::create(session.body(), std::move(*rig));
   if (!posed) return posed.error();
-  if (Status st = session.set_mapping_mode(o.mapping); !st) return st.error();
-  if (Status st = session.attach_rig(std::move(*posed)); !st) return st.error();
+  SVX_TRY(session.set_mapping_mode(o.mapping));
+  SVX_TRY(session.attach_rig(std::move(*posed)));
   r->session_ = &session;
   r->tissues_ = o.tissues;
   const Skeleton& sk = r->posed().rig().skeleton;
@@ -34,7 +34,7 @@ Result<std::unique_ptr<SimRig>> SimRig::create(const std::string& rig_spec, Scan
     const bool frozen = l.enabled && l.min_deg == l.max_deg;  // the *_end tails
     if (!frozen) r->joints_.push_back(j);
   }
-  if (Status s = r->select_pose(o.pose); !s) return s.error();
+  SVX_TRY(r->select_pose(o.pose));
   r->advance(0.0);
   if (!r->error_.empty()) return fail(r->error_code_, r->error_);  // the first pose update failed
   return r;

@@ -68,6 +68,15 @@ Error fail(ErrorCode code, const Parts&... parts) {
 
 }  // namespace sonovox
 
+// Propagation: returns a failed Status's (or Result's) error from the enclosing function, which returns a
+// Status or any Result. SVX_TRY(upload(ctx, buf, data));
+#define SVX_TRY(expr)                                                     \
+  do {                                                                    \
+    if (auto&& svx_try_result_ = (expr); !svx_try_result_) {              \
+      return svx_try_result_.error();                                     \
+    }                                                                     \
+  } while (0)
+
 // Precondition check for programmer errors: loud, with a reason, never an abort.
 #define SVX_CHECK(cond, ...)                                                                  \
   do {                                                                                        \

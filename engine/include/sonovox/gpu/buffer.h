@@ -11,7 +11,7 @@
 
 #include <vulkan/vulkan.h>
 
-#include "sonovox/gpu/device_ref.h"
+#include "sonovox/gpu/device_object.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -47,12 +47,7 @@ class Buffer {
                      VkBufferUsageFlags usage, MemoryKind kind, void* mapped = nullptr,
                      VkDeviceAddress address = 0, Ownership ownership = Ownership::Borrowed);
 
-  Buffer() = default;
-  Buffer(Buffer&& other) noexcept;
-  Buffer& operator=(Buffer&& other) noexcept;
-  Buffer(const Buffer&) = delete;
-  Buffer& operator=(const Buffer&) = delete;
-  ~Buffer();
+  // Move-only (device_object.h).
 
   struct Released {
     VkBuffer buffer;
@@ -61,25 +56,25 @@ class Buffer {
   // Gives up the handles without destroying them (the caller destroys them); leaves this empty.
   Released release();
 
-  explicit operator bool() const { return s_.buffer != VK_NULL_HANDLE; }
-  VkBuffer handle() const { return s_.buffer; }
-  VkDeviceMemory memory() const { return s_.memory; }
-  VkDeviceSize size() const { return s_.size; }
-  VkBufferUsageFlags usage() const { return s_.usage; }
-  MemoryKind memory_kind() const { return s_.kind; }
-  bool host_visible() const { return s_.mapped != nullptr; }
-  bool owned() const { return s_.ownership == Ownership::Owned; }
-  void* mapped() const { return s_.mapped; }          // nullptr unless MemoryKind::HostVisible
-  VkDeviceAddress device_address() const { return s_.address; }  // 0 unless requested
+  explicit operator bool() const { return s_->buffer != VK_NULL_HANDLE; }
+  VkBuffer handle() const { return s_->buffer; }
+  VkDeviceMemory memory() const { return s_->memory; }
+  VkDeviceSize size() const { return s_->size; }
+  VkBufferUsageFlags usage() const { return s_->usage; }
+  MemoryKind memory_kind() const { return s_->kind; }
+  bool host_visible() const { return s_->mapped != nullptr; }
+  bool owned() const { return s_->ownership == Ownership::Owned; }
+  void* mapped() const { return s_->mapped; }          // nullptr unless MemoryKind::HostVisible
+  VkDeviceAddress device_address() const { return s_->address; }  // 0 unless requested
   // A process-unique number for this buffer (0 when empty). Drivers reuse VkBuffer handle values once a
   // buffer is destroyed (lavapipe's handles are pointers), so caches of descriptor sets key on this instead.
-  uint64_t serial() const { return s_.serial; }
+  uint64_t serial() const { return s_->serial; }
 
   // The mapped memory as `T`s (size() / sizeof(T) of them). Precondition: host_visible().
   template <class T>
   std::span<T> mapped_span() const {
-    SVX_CHECK(s_.mapped != nullptr, "mapped_span() on a buffer that is not host-visible");
-    return {static_cast<T*>(s_.mapped), static_cast<size_t>(s_.size / sizeof(T))};
+    SVX_CHECK(s_->mapped != nullptr, "mapped_span() on a buffer that is not host-visible");
+    return {static_cast<T*>(s_->mapped), static_cast<size_t>(s_->size / sizeof(T))};
   }
 
  private:
@@ -96,9 +91,9 @@ class Buffer {
     VkDeviceAddress address = 0;
     Ownership ownership = Ownership::Owned;
     uint64_t serial = 0;
+    void destroy() const;  // the handles that are set, in reverse order of creation
   };
-  void destroy();
-  State s_;
+  Unique<State> s_;
 };
 
 }  // namespace sonovox::gpu

@@ -10,7 +10,7 @@
 
 #include <vulkan/vulkan.h>
 
-#include "sonovox/gpu/device_ref.h"
+#include "sonovox/gpu/device_object.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -24,26 +24,18 @@ class CommandPool {
   static Result<CommandPool> create(const Context& ctx, bool transient = true);
   static CommandPool wrap(VkDevice device, VkCommandPool pool, Ownership ownership = Ownership::Borrowed);
 
-  CommandPool() = default;
-  CommandPool(CommandPool&& other) noexcept;
-  CommandPool& operator=(CommandPool&& other) noexcept;
-  CommandPool(const CommandPool&) = delete;
-  CommandPool& operator=(const CommandPool&) = delete;
-  ~CommandPool();  // frees its command buffers; they must not be pending on the GPU
 
-  VkCommandPool release();
-  explicit operator bool() const { return pool_ != VK_NULL_HANDLE; }
-  VkCommandPool handle() const { return pool_; }
+  // Move-only (device_object.h). Destruction frees its command buffers; they must not be pending on the GPU.
+  VkCommandPool release() { return pool_.release(); }
+  explicit operator bool() const { return static_cast<bool>(pool_); }
+  VkCommandPool handle() const { return pool_.handle(); }
 
   Result<VkCommandBuffer> allocate();  // a primary command buffer, individually resettable
   void free(VkCommandBuffer cmd);
   Status reset();                      // resets every buffer of the pool
 
  private:
-  void destroy();
-  DeviceRef device_;
-  VkCommandPool pool_ = VK_NULL_HANDLE;
-  Ownership ownership_ = Ownership::Owned;
+  DeviceObject<VkCommandPool, &vkDestroyCommandPool> pool_;
 };
 
 class Fence {
@@ -51,16 +43,10 @@ class Fence {
   static Result<Fence> create(const Context& ctx, bool signaled = false);
   static Fence wrap(VkDevice device, VkFence fence, Ownership ownership = Ownership::Borrowed);
 
-  Fence() = default;
-  Fence(Fence&& other) noexcept;
-  Fence& operator=(Fence&& other) noexcept;
-  Fence(const Fence&) = delete;
-  Fence& operator=(const Fence&) = delete;
-  ~Fence();
 
-  VkFence release();
-  explicit operator bool() const { return fence_ != VK_NULL_HANDLE; }
-  VkFence handle() const { return fence_; }
+  VkFence release() { return fence_.release(); }
+  explicit operator bool() const { return static_cast<bool>(fence_); }
+  VkFence handle() const { return fence_.handle(); }
 
   // Ok once signaled; a Timeout error naming the setting when it expires (the device is then marked so that
   // objects are freed only after the work ends), DeviceLost on loss.
@@ -69,10 +55,7 @@ class Fence {
   Status reset();
 
  private:
-  void destroy();
-  DeviceRef device_;
-  VkFence fence_ = VK_NULL_HANDLE;
-  Ownership ownership_ = Ownership::Owned;
+  DeviceObject<VkFence, &vkDestroyFence> fence_;
 };
 
 // vkBeginCommandBuffer with ONE_TIME_SUBMIT / vkEndCommandBuffer.

@@ -12,7 +12,7 @@
 
 #include <vulkan/vulkan.h>
 
-#include "sonovox/gpu/device_ref.h"
+#include "sonovox/gpu/device_object.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -54,16 +54,11 @@ class DescriptorPool {
   static Result<DescriptorPool> create(const Context& ctx, const DescriptorPoolDesc& desc = {});
   static DescriptorPool wrap(VkDevice device, VkDescriptorPool pool, Ownership ownership = Ownership::Borrowed);
 
-  DescriptorPool() = default;
-  DescriptorPool(DescriptorPool&& other) noexcept;
-  DescriptorPool& operator=(DescriptorPool&& other) noexcept;
-  DescriptorPool(const DescriptorPool&) = delete;
-  DescriptorPool& operator=(const DescriptorPool&) = delete;
-  ~DescriptorPool();  // frees every set allocated from it
 
-  VkDescriptorPool release();
-  explicit operator bool() const { return pool_ != VK_NULL_HANDLE; }
-  VkDescriptorPool handle() const { return pool_; }
+  // Move-only (device_object.h); destruction frees every set allocated from it.
+  VkDescriptorPool release() { return pool_.release(); }
+  explicit operator bool() const { return static_cast<bool>(pool_); }
+  VkDescriptorPool handle() const { return pool_.handle(); }
 
   // A set of `layout`; OutOfMemory when the pool is exhausted.
   Result<VkDescriptorSet> allocate(VkDescriptorSetLayout layout);
@@ -78,10 +73,7 @@ class DescriptorPool {
   Status reset();
 
  private:
-  void destroy();
-  DeviceRef device_;
-  VkDescriptorPool pool_ = VK_NULL_HANDLE;
-  Ownership ownership_ = Ownership::Owned;
+  DeviceObject<VkDescriptorPool, &vkDestroyDescriptorPool> pool_;
 };
 
 }  // namespace sonovox::gpu

@@ -18,65 +18,13 @@
 #include <vulkan/vulkan.h>
 
 #include "sonovox/gpu/image.h"
-#include "sonovox/gpu/device_ref.h"
+#include "sonovox/gpu/device_object.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
 namespace sonovox::gpu {
 
 class Context;
-
-// A VkDevice-owned handle with its destroy function.
-template <class Handle, auto Destroy>
-class DeviceObject {
- public:
-  DeviceObject() = default;
-  static DeviceObject wrap(VkDevice device, Handle handle, Ownership ownership = Ownership::Borrowed) {
-    DeviceObject o;
-    o.device_ = device;
-    o.handle_ = handle;
-    o.ownership_ = ownership;
-    return o;
-  }
-  DeviceObject(DeviceObject&& other) noexcept
-      : device_(std::exchange(other.device_, VK_NULL_HANDLE)),
-        handle_(std::exchange(other.handle_, VK_NULL_HANDLE)),
-        ownership_(other.ownership_) {}
-  DeviceObject& operator=(DeviceObject&& other) noexcept {
-    if (this != &other) {
-      destroy();
-      device_ = std::exchange(other.device_, VK_NULL_HANDLE);
-      handle_ = std::exchange(other.handle_, VK_NULL_HANDLE);
-      ownership_ = other.ownership_;
-    }
-    return *this;
-  }
-  DeviceObject(const DeviceObject&) = delete;
-  DeviceObject& operator=(const DeviceObject&) = delete;
-  ~DeviceObject() { destroy(); }
-
-  Handle release() {
-    device_ = VK_NULL_HANDLE;
-    return std::exchange(handle_, VK_NULL_HANDLE);
-  }
-  explicit operator bool() const { return handle_ != VK_NULL_HANDLE; }
-  Handle handle() const { return handle_; }
-  VkDevice device() const { return device_; }
-  bool owned() const { return ownership_ == Ownership::Owned; }
-
- private:
-  void destroy() {
-    if (ownership_ == Ownership::Owned && device_ != VK_NULL_HANDLE && handle_ != VK_NULL_HANDLE) {
-      device_.settle();
-      Destroy(device_, handle_, nullptr);
-    }
-    device_ = VK_NULL_HANDLE;
-    handle_ = VK_NULL_HANDLE;
-  }
-  DeviceRef device_;
-  Handle handle_ = VK_NULL_HANDLE;
-  Ownership ownership_ = Ownership::Owned;
-};
 
 using RenderPass = DeviceObject<VkRenderPass, &vkDestroyRenderPass>;
 using Framebuffer = DeviceObject<VkFramebuffer, &vkDestroyFramebuffer>;

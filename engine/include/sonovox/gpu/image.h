@@ -10,7 +10,7 @@
 
 #include <vulkan/vulkan.h>
 
-#include "sonovox/gpu/device_ref.h"
+#include "sonovox/gpu/device_object.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -34,12 +34,7 @@ class Image {
   static Image wrap(VkDevice device, VkImage image, VkImageView view, VkDeviceMemory memory,
                     const ImageDesc& desc, Ownership ownership = Ownership::Borrowed);
 
-  Image() = default;
-  Image(Image&& other) noexcept;
-  Image& operator=(Image&& other) noexcept;
-  Image(const Image&) = delete;
-  Image& operator=(const Image&) = delete;
-  ~Image();
+  // Move-only (device_object.h).
 
   struct Released {
     VkImage image;
@@ -48,17 +43,17 @@ class Image {
   };
   Released release();
 
-  explicit operator bool() const { return s_.image != VK_NULL_HANDLE; }
-  VkImage handle() const { return s_.image; }
+  explicit operator bool() const { return s_->image != VK_NULL_HANDLE; }
+  VkImage handle() const { return s_->image; }
   // VK_NULL_HANDLE when the usage allows no view (e.g. transfer-only images).
-  VkImageView view() const { return s_.view; }
-  VkDeviceMemory memory() const { return s_.memory; }
-  VkFormat format() const { return s_.desc.format; }
-  VkExtent2D extent() const { return {s_.desc.width, s_.desc.height}; }
-  uint32_t mip_levels() const { return s_.desc.mip_levels; }
-  VkImageUsageFlags usage() const { return s_.desc.usage; }
-  VkImageAspectFlags aspect() const { return s_.aspect; }
-  bool owned() const { return s_.ownership == Ownership::Owned; }
+  VkImageView view() const { return s_->view; }
+  VkDeviceMemory memory() const { return s_->memory; }
+  VkFormat format() const { return s_->desc.format; }
+  VkExtent2D extent() const { return {s_->desc.width, s_->desc.height}; }
+  uint32_t mip_levels() const { return s_->desc.mip_levels; }
+  VkImageUsageFlags usage() const { return s_->desc.usage; }
+  VkImageAspectFlags aspect() const { return s_->aspect; }
+  bool owned() const { return s_->ownership == Ownership::Owned; }
 
  private:
   struct State {
@@ -69,9 +64,9 @@ class Image {
     ImageDesc desc;
     VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT;
     Ownership ownership = Ownership::Owned;
+    void destroy() const;  // the handles that are set, in reverse order of creation
   };
-  void destroy();
-  State s_;
+  Unique<State> s_;
 };
 
 // Color, depth or depth|stencil, from the format.

@@ -15,7 +15,7 @@
 
 #include <vulkan/vulkan.h>
 
-#include "sonovox/gpu/device_ref.h"
+#include "sonovox/gpu/device_object.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -31,22 +31,13 @@ class ShaderModule {
   static ShaderModule wrap(VkDevice device, VkShaderModule module,
                            Ownership ownership = Ownership::Borrowed);
 
-  ShaderModule() = default;
-  ShaderModule(ShaderModule&& other) noexcept;
-  ShaderModule& operator=(ShaderModule&& other) noexcept;
-  ShaderModule(const ShaderModule&) = delete;
-  ShaderModule& operator=(const ShaderModule&) = delete;
-  ~ShaderModule();
 
-  VkShaderModule release();
-  explicit operator bool() const { return module_ != VK_NULL_HANDLE; }
-  VkShaderModule handle() const { return module_; }
+  VkShaderModule release() { return module_.release(); }
+  explicit operator bool() const { return static_cast<bool>(module_); }
+  VkShaderModule handle() const { return module_.handle(); }
 
  private:
-  void destroy();
-  DeviceRef device_;
-  VkShaderModule module_ = VK_NULL_HANDLE;
-  Ownership ownership_ = Ownership::Owned;
+  DeviceObject<VkShaderModule, &vkDestroyShaderModule> module_;
 };
 
 struct ComputePipelineDesc {
@@ -67,26 +58,20 @@ class ComputePipeline {
                               VkDescriptorSetLayout set_layout, uint32_t storage_buffer_count,
                               uint32_t push_constant_size, Ownership ownership = Ownership::Borrowed);
 
-  ComputePipeline() = default;
-  ComputePipeline(ComputePipeline&& other) noexcept;
-  ComputePipeline& operator=(ComputePipeline&& other) noexcept;
-  ComputePipeline(const ComputePipeline&) = delete;
-  ComputePipeline& operator=(const ComputePipeline&) = delete;
-  ~ComputePipeline();
 
   struct Released {
     VkPipeline pipeline;
     VkPipelineLayout layout;
     VkDescriptorSetLayout set_layout;
   };
-  Released release();
+  Released release();  // the caller destroys the handles; this becomes empty
 
-  explicit operator bool() const { return s_.pipeline != VK_NULL_HANDLE; }
-  VkPipeline handle() const { return s_.pipeline; }
-  VkPipelineLayout layout() const { return s_.layout; }
-  VkDescriptorSetLayout set_layout() const { return s_.set_layout; }
-  uint32_t storage_buffer_count() const { return s_.storage_buffer_count; }
-  uint32_t push_constant_size() const { return s_.push_constant_size; }
+  explicit operator bool() const { return s_->pipeline != VK_NULL_HANDLE; }
+  VkPipeline handle() const { return s_->pipeline; }
+  VkPipelineLayout layout() const { return s_->layout; }
+  VkDescriptorSetLayout set_layout() const { return s_->set_layout; }
+  uint32_t storage_buffer_count() const { return s_->storage_buffer_count; }
+  uint32_t push_constant_size() const { return s_->push_constant_size; }
 
   // Command-buffer helpers: bind the pipeline, bind a set at index 0, write push constants.
   void bind(VkCommandBuffer cmd) const;
@@ -107,9 +92,9 @@ class ComputePipeline {
     uint32_t storage_buffer_count = 0;
     uint32_t push_constant_size = 0;
     Ownership ownership = Ownership::Owned;
+    void destroy() const;
   };
-  void destroy();
-  State s_;
+  Unique<State> s_;
 };
 
 }  // namespace sonovox::gpu

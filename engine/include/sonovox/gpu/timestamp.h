@@ -16,7 +16,7 @@
 
 #include <vulkan/vulkan.h>
 
-#include "sonovox/gpu/device_ref.h"
+#include "sonovox/gpu/device_object.h"
 #include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
@@ -37,18 +37,12 @@ class TimestampPool {
   static TimestampPool wrap(const Context& ctx, VkQueryPool pool, uint32_t max_scopes,
                             Ownership ownership = Ownership::Borrowed);
 
-  TimestampPool() = default;
-  TimestampPool(TimestampPool&& other) noexcept;
-  TimestampPool& operator=(TimestampPool&& other) noexcept;
-  TimestampPool(const TimestampPool&) = delete;
-  TimestampPool& operator=(const TimestampPool&) = delete;
-  ~TimestampPool();
-
-  VkQueryPool release();  // the caller destroys the pool; this becomes empty
-  explicit operator bool() const { return pool_ != VK_NULL_HANDLE; }
-  VkQueryPool handle() const { return pool_; }
-  uint32_t max_scopes() const { return max_scopes_; }
-  uint32_t scope_count() const { return static_cast<uint32_t>(labels_.size()); }
+  // Move-only (device_object.h).
+  VkQueryPool release() { return s_.release().pool; }  // the caller destroys the pool; this becomes empty
+  explicit operator bool() const { return s_->pool != VK_NULL_HANDLE; }
+  VkQueryPool handle() const { return s_->pool; }
+  uint32_t max_scopes() const { return s_->max_scopes; }
+  uint32_t scope_count() const { return static_cast<uint32_t>(s_->labels.size()); }
 
   // Records the reset of every query and forgets earlier scopes. Precondition: outside a render pass.
   void reset(VkCommandBuffer cmd);
@@ -63,16 +57,21 @@ class TimestampPool {
   Result<double> milliseconds(uint32_t scope) const;
 
  private:
-  void destroy();
-  DeviceRef device_;
-  VkQueryPool pool_ = VK_NULL_HANDLE;
-  uint32_t max_scopes_ = 0;
-  double period_ns_ = 1.0;
-  uint64_t valid_mask_ = ~0ull;
-  std::vector<std::string> labels_;
-  std::vector<bool> closed_;
-  bool reset_recorded_ = false;
-  Ownership ownership_ = Ownership::Owned;
+  struct State {
+    DeviceRef device;
+    VkQueryPool pool = VK_NULL_HANDLE;
+    Ownership ownership = Ownership::Owned;
+    uint32_t max_scopes = 0;
+    double period_ns = 1.0;
+    uint64_t valid_mask = ~0ull;
+    std::vector<std::string> labels;
+    std::vector<bool> closed;
+    bool reset_recorded = false;
+    void destroy() const {
+      if (pool != VK_NULL_HANDLE) vkDestroyQueryPool(device, pool, nullptr);
+    }
+  };
+  Unique<State> s_;
 };
 
 }  // namespace sonovox::gpu
