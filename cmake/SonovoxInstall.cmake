@@ -1,7 +1,8 @@
 # Install rules, the exported CMake package, pkg-config and the CPack .deb (issue 22: sonovox installable
 # like a library). Included at the end of the top-level CMakeLists.txt, once every target exists.
 #
-#   cmake --install build --prefix P   → P/include/sonovox/{sonovox.h, volume/, gpu/, …}   (C ABI + engine headers)
+#   cmake --install build --prefix P   → P/include/sonovox/{sonovox.h, volume/, gpu/, …}   (C ABI + engine headers,
+#                                        P/include/sonovox/shared/*_shared.h                 the GPU structs they use)
 #                                        P/lib/libsonovox.so → .so.0 → .so.0.1.0             (soname libsonovox.so.0)
 #                                        P/bin/sonovox, P/bin/sonovox-sim                   (RPATH $ORIGIN/../lib)
 #                                        P/lib/cmake/sonovox/sonovox{Config,ConfigVersion,Targets}.cmake
@@ -42,12 +43,16 @@ install(DIRECTORY ${CMAKE_SOURCE_DIR}/plugins/capi/include/ DESTINATION ${CMAKE_
         COMPONENT development FILES_MATCHING PATTERN "*.h")
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/engine/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         COMPONENT development FILES_MATCHING PATTERN "*.h")
+# The structs GLSL and C++ share (shaders/*_shared.h), which the engine's layout headers include by bare name:
+# under include/sonovox/shared/, on the exported include path and in sonovox.pc's Cflags.
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/shaders/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sonovox/shared
+        COMPONENT development FILES_MATCHING PATTERN "*_shared.h" PATTERN "shared_begin.h" PATTERN "shared_end.h")
 
 # --- libsonovox: the C ABI, exported as sonovox::sonovox ---------------------------------------------
 if(TARGET libsonovox)
   install(TARGETS libsonovox EXPORT sonovoxTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT runtime NAMELINK_COMPONENT development
-    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${CMAKE_INSTALL_INCLUDEDIR}/sonovox/shared)
   install(EXPORT sonovoxTargets NAMESPACE sonovox:: DESTINATION ${SONOVOX_INSTALL_CMAKEDIR}
           COMPONENT development)
   configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/sonovoxConfig.cmake.in

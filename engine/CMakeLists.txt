@@ -1,6 +1,6 @@
 # The engine: one static library per subsystem, public headers in include/sonovox, sources beside.
 
-add_library(sonovox_core STATIC core/result.cpp core/atomic_file.cpp)
+add_library(sonovox_core STATIC core/result.cpp core/atomic_file.cpp core/host_memory.cpp)
 target_include_directories(sonovox_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sonovox_core PUBLIC glm::glm)

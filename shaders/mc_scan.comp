@@ -2,7 +2,7 @@
 // Marching cubes, pass 2: exclusive prefix sums of the per-pair counts (one invocation; the pair
 // count is a few hundred thousand, a few milliseconds even on lavapipe), totals in the last pair.
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "mesh_shared.h"
 
 layout(local_size_x = 1) in;
 layout(std430, set = 0, binding = kMcBindingCounts) readonly buffer Counts { uint counts[]; };

@@ -7,7 +7,7 @@
 // and a box count are then a few shifts, masks and bit counts. A vertex's slot is (row x * 8 + y, bit
 // axis * 8 + z) and its index is the pair's vertex offset plus the bits set before it (the count pass
 // stores the rows' masks and their prefix counts), so triangles need neither keys nor a search.
-#include "sonovox_shared.h"
+#include "mesh_shared.h"
 
 layout(local_size_x_id = kSpecLocalSizeX) in;
 layout(constant_id = kMcSpecSkin) const uint kSkin = 1u;  // 1: skin (leaves are bits), 0: labels

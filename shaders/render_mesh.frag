@@ -2,7 +2,7 @@
 // Lit surfaces (Lambert key + fill light, Blinn-Phong specular, ambient) or, with params.z = 1, a textured
 // plane (the ultrasound fan) whose texels below the alpha cutoff are discarded.
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "render_shared.h"
 
 layout(set = 0, binding = kRenderBindingFrame, std140) uniform Frame { RenderFrameUbo frame; };
 layout(set = 0, binding = kRenderBindingTexture) uniform sampler2D tex;

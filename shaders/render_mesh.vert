@@ -2,7 +2,7 @@
 // The 3D view's meshes: vertices pulled from a storage buffer (RenderVertexGpu) by gl_VertexIndex of an
 // indexed draw, transformed by the draw's model matrix and the frame's view-projection.
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "render_shared.h"
 
 layout(set = 0, binding = kRenderBindingFrame, std140) uniform Frame { RenderFrameUbo frame; };
 layout(set = 0, binding = kRenderBindingVertices, std430) readonly buffer Vertices { RenderVertexGpu verts[]; };

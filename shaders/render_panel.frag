@@ -1,7 +1,7 @@
 #version 450
 // A 2D image panel: the image over black (alpha = fan mask).
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "render_shared.h"
 
 layout(set = 0, binding = kRenderBindingTexture) uniform sampler2D tex;
 layout(location = 0) in vec2 v_uv;

@@ -2,7 +2,7 @@
 // A full-viewport quad (two triangles from gl_VertexIndex 0..5) for the 2D image panels; params.xy scale
 // and params.zw offset the quad in normalised device coordinates (aspect-preserving fit).
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "render_shared.h"
 
 layout(push_constant, std430) uniform Push { RenderDrawPush pc; };
 layout(location = 0) out vec2 v_uv;

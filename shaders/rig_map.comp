@@ -6,7 +6,7 @@
 //   kRigMapInverse fixed-point inversion of the blended deformation with the ownership field's weights
 // Points that map outside the body are written as kRigMapOutside (far outside every grid), w = 0.
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "rig_shared.h"
 layout(local_size_x_id = kSpecLocalSizeX) in;
 layout(constant_id = 1) const uint kMode = 2u;
 

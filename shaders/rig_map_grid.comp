@@ -13,7 +13,7 @@
 //           starting from the corner's owner bone. Corners: one owner joint or a joint and its parent or
 //           children (the blend weights are continuous across owner boundaries).
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "rig_shared.h"
 layout(local_size_x_id = kSpecLocalSizeX) in;
 
 layout(push_constant, std430) uniform Push { RigMapGridPush pc; };

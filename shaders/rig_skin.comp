@@ -5,7 +5,7 @@
 // part S_j of each matrix is blended linearly and applied first). One invocation per vertex; 24 bytes in,
 // 32 bytes out, the joint table (a few KiB) stays in cache.
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "rig_shared.h"
 #include "rig_breath.glsl"
 
 layout(local_size_x_id = kSpecLocalSizeX) in;

@@ -2,7 +2,7 @@
 // Test kernel (tests/rig/gpu_skin_weights.cpp): svx_rig_weights() at given rest points and owners, to
 // compare with OwnershipField::weights_for_owner. points[i] = (x, y, z, owner joint as float).
 #extension GL_GOOGLE_include_directive : require
-#include "sonovox_shared.h"
+#include "rig_shared.h"
 #define SVX_RIG_JOINT_BINDING 0
 #include "rig_weights.glsl"
 

@@ -6,12 +6,7 @@
 
 #include "sonovox_shared.h"  // DispatchBase, kSpecLocalSizeX
 
-#ifdef __cplusplus
-namespace sonovox::gpu::shader {
-#define SVX_CONST(type, name, value) inline constexpr type name = value
-#else
-#define SVX_CONST(type, name, value) const type name = value
-#endif
+#include "shared_begin.h"
 
 // --- ultrasound (engine/ultrasound, shaders/us_*.comp) --------------------------------------------
 // Every ultrasound kernel reads one UsParams at binding 0 and gets only a DispatchBase as push constants.
@@ -125,8 +120,5 @@ struct UsTranslatePush {
 };
 // --- end ultrasound -------------------------------------------------------------------------------
 
-#ifdef __cplusplus
-}  // namespace sonovox::gpu::shader
-#endif
-#undef SVX_CONST
+#include "shared_end.h"
 #endif

@@ -38,10 +38,10 @@ double since(std::chrono::steady_clock::time_point t0) {
 // topology as the label grid, on TBB's default arena (every core: the peer at its best). The conversion is
 // not timed.
 nlohmann::json openvdb_skin(const LabelVolume& body) {
-  const LabelTree& labels = body.impl().grid->tree();
+  const LabelTree& labels = volume_internal::GridAccess::of(body).grid->tree();
   openvdb::FloatTree::Ptr mask(new openvdb::FloatTree(labels, 0.0f, 1.0f, openvdb::TopologyCopy()));
   openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(mask);
-  grid->setTransform(body.impl().grid->transform().copy());
+  grid->setTransform(volume_internal::GridAccess::of(body).grid->transform().copy());
   std::vector<openvdb::Vec3s> points;
   std::vector<openvdb::Vec3I> triangles;
   std::vector<openvdb::Vec4I> quads;

@@ -1,7 +1,4 @@
 # Rig benchmarks: every bench/rig/bench_*.cpp is one executable (skinning, mapping speed, mapping accuracy).
-if(NOT TARGET sonovox_rig)
-  return()
-endif()
 file(GLOB RIG_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src ${RIG_BENCHES})
   get_filename_component(name ${src} NAME_WE)

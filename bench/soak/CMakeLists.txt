@@ -1,8 +1,5 @@
 # Soak: many simulate calls on the phantom with random placements, poses and breathing (bench/soak/soak.cpp).
 # `soak` is run by hand for the long figures (docs/RELIABILITY.md); a short run is a ctest labelled "soak".
-if(NOT TARGET sonovox_rig OR NOT TARGET sonovox_ultrasound)
-  return()
-endif()
 add_executable(soak soak.cpp vk_census.cpp)
 target_include_directories(soak PRIVATE ${CMAKE_SOURCE_DIR}/engine)
 target_link_libraries(soak PRIVATE sonovox_session sonovox_rig sonovox_ultrasound sonovox_gpu nlohmann_json::nlohmann_json

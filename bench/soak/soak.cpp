@@ -136,12 +136,8 @@ int main(int argc, char** argv) {
   if (!rig) die("load_rig_spec(phantom)", rig.error());
   auto posed = PosedBody::create(*body, std::move(*rig));
   if (!posed) die("PosedBody::create", posed.error());
-  auto scanner = Scanner::create(*ctx, *body);
-  if (!scanner) die("Scanner::create", scanner.error());
-  auto gpu_map_r = RigPointMapping::create(*ctx, posed->field());
-  if (!gpu_map_r) die("RigPointMapping::create", gpu_map_r.error());
-  std::shared_ptr<RigPointMapping> gpu_map(std::move(*gpu_map_r));
-  scanner->set_mapping(gpu_map);
+  auto session = ScanSession::create(*ctx, *body, std::move(*posed), *mode);
+  if (!session) die("ScanSession::create", session.error());
   const std::vector<std::string> pose_names = {"rest", "arms_raised_90", "arm_forward", "knee_bent_60", "sitting",
                                                "torso_twist_30"};
   std::vector<Pose> poses;
@@ -178,11 +174,8 @@ int main(int argc, char** argv) {
     at.beam = glm::normalize(reg.beam + tilt * reg.lateral);
     at.lateral = reg.lateral;
 
-    Status st = posed->set_pose(pose, breath);
-    Result<RestMapper> mapper = st ? posed->mapper(*mode) : Result<RestMapper>(st.error());
-    if (mapper) st = gpu_map->set(*mapper);
-    Result<ProbePlacement> snapped = mapper && st ? snap_to_posed_skin(*mapper, *body, at, 600.0)
-                                                  : Result<ProbePlacement>(mapper ? st.error() : mapper.error());
+    const Status st = session->set_pose(pose, breath);
+    Result<ProbePlacement> snapped = st ? session->snap_to_skin(at, 600.0) : Result<ProbePlacement>(st.error());
     if (!snapped && snapped.error().code == ErrorCode::NotFound) {
       ++snap_misses;  // a legitimate answer (no skin along that line in this pose): scan where it was
       snapped = at;
@@ -190,7 +183,7 @@ int main(int argc, char** argv) {
     if (!snapped) {
       if (errors++ == 0) first_error = snapped.error().message;
     } else {
-      auto frame = scanner->scan(probe, *snapped);
+      auto frame = session->scan(probe, *snapped);
       if (!frame) {
         if (errors++ == 0) first_error = frame.error().message;
       } else {

@@ -20,6 +20,7 @@
 
 #include "sonovox/ultrasound/scanner.h"
 #include "sonovox/rig/posed_body.h"
+#include "sonovox/session/scan_session.h"
 #include "sonovox/volume/phantom.h"
 #include "sonovox/median.h"
 
@@ -60,9 +61,9 @@ int main(int argc, char** argv) {
   if (!posed) { std::cerr << posed.error().message << "\n"; return 1; }
   auto pose = load_pose_spec("arms_raised_90");
   if (!pose) { std::cerr << pose.error().message << "\n"; return 1; }
-  auto rig_map = RigPointMapping::create(*ctx, posed->field());
-  if (!rig_map) { std::cerr << rig_map.error().message << "\n"; return 1; }
-  std::shared_ptr<RigPointMapping> rig_mapping = std::move(*rig_map);
+  // The posed mode drives the body as every host does, through a ScanSession (its own scanner).
+  auto session = ScanSession::create(*ctx, *body, std::move(*posed), MappingMode::Inverse);
+  if (!session) { std::cerr << session.error().message << "\n"; return 1; }
   mode_count = 3;
 
   const ProbePlacement base{.position_mm = {118, -70, 1150}, .beam = {-1, 0, 0}, .lateral = {0, 0, 1}};
@@ -74,21 +75,18 @@ int main(int argc, char** argv) {
       at.position_mm.z += 0.2 * f;  // sweeping
       const auto t0 = std::chrono::steady_clock::now();
       if (m == 2) {
-        if (Status st = posed->set_pose(*pose, {.phase = f / 120.0, .model = BreathModel::OrganMotion}); !st) {
+        if (Status st = session->set_pose(*pose, {.phase = f / 120.0, .model = BreathModel::OrganMotion}); !st) {
           std::cerr << st.error().message << "\n";
           return 1;
         }
-        auto mapper = posed->mapper(MappingMode::Inverse);
-        if (!mapper) { std::cerr << mapper.error().message << "\n"; return 1; }
-        if (Status st = rig_mapping->set(*mapper); !st) { std::cerr << st.error().message << "\n"; return 1; }
-        scanner->set_mapping(rig_mapping);
       } else if (m == 1) {
         mapping->offset_mm = {0.0, 0.0, 8.0 * std::sin(2 * 3.14159265 * f / 60.0)};  // 2 s breath at 30 fps
         scanner->set_mapping(mapping);
       } else {
         scanner->set_mapping(identity);
       }
-      auto frame = scanner->scan(probe, at, {.read_envelope = false});
+      auto frame = m == 2 ? session->scan(probe, at, {.read_envelope = false})
+                          : scanner->scan(probe, at, {.read_envelope = false});
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (!frame) { std::cerr << frame.error().message << "\n"; return 1; }
       if (f < 0) continue;

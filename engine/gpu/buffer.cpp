@@ -37,20 +37,8 @@ Result<Buffer> Buffer::create(const Context& ctx, const BufferDesc& desc) {
                 ") but bufferDeviceAddress is not enabled on '", ctx.info().name, "'");
   }
   const VkDevice device = ctx.device();
-  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-  info.size = desc.size;
-  info.usage = desc.usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
-               (desc.device_address ? VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT : 0);
-  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-
-  // Build the result as we go: its destructor frees what was made if a later step fails.
   Buffer buf;
-  buf.s_->device = device;
-  buf.s_->serial = next_serial();
-  buf.s_->size = desc.size;
-  buf.s_->usage = info.usage;
-  buf.s_->kind = desc.memory;
-  SVX_VK_TRY(vkCreateBuffer(device, &info, nullptr, &buf.s_->buffer), "vkCreateBuffer (" + describe(desc) + ")");
+  SVX_TRY(buf.create_handle(device, desc.size, desc, desc.memory, nullptr, describe(desc)));
 
   VkMemoryRequirements req{};
   vkGetBufferMemoryRequirements(device, buf.s_->buffer, &req);
@@ -113,19 +101,8 @@ Result<Buffer> Buffer::import_host(const Context& ctx, void* host, VkDeviceSize 
 
   VkExternalMemoryBufferCreateInfo external{VK_STRUCTURE_TYPE_EXTERNAL_MEMORY_BUFFER_CREATE_INFO};
   external.handleTypes = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
-  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-  info.pNext = &external;
-  info.size = size;
-  info.usage = desc.usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
-               (desc.device_address ? VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT : 0);
-  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   Buffer buf;
-  buf.s_->device = device;
-  buf.s_->serial = next_serial();
-  buf.s_->size = size;
-  buf.s_->usage = info.usage;
-  buf.s_->kind = MemoryKind::HostVisible;
-  SVX_VK_TRY(vkCreateBuffer(device, &info, nullptr, &buf.s_->buffer), "vkCreateBuffer (" + what + ")");
+  SVX_TRY(buf.create_handle(device, size, desc, MemoryKind::HostVisible, &external, what));
   VkMemoryRequirements req{};
   vkGetBufferMemoryRequirements(device, buf.s_->buffer, &req);
   const uint32_t type = find_memory_type(ctx.memory_properties(), req.memoryTypeBits & host_props.memoryTypeBits,
@@ -150,6 +127,21 @@ Result<Buffer> Buffer::import_host(const Context& ctx, void* host, VkDeviceSize 
   buf.s_->mapped = host;
   buf.finish(ctx, desc);
   return buf;
+}
+
+Status Buffer::create_handle(VkDevice device, VkDeviceSize size, const BufferDesc& desc, MemoryKind kind,
+                             const void* next, const std::string& what) {
+  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  info.pNext = next;
+  info.size = size;
+  info.usage = desc.usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+               (desc.device_address ? VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT : 0);
+  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  // The result is built as we go: its destructor frees what was made if a later step fails.
+  s_ = Unique<State>(State{device, VK_NULL_HANDLE, VK_NULL_HANDLE, size, info.usage, kind, nullptr, 0,
+                           Ownership::Owned, next_serial()});
+  SVX_VK_TRY(vkCreateBuffer(device, &info, nullptr, &s_->buffer), "vkCreateBuffer (" + what + ")");
+  return ok_status();
 }
 
 void Buffer::finish(const Context& ctx, const BufferDesc& desc) {

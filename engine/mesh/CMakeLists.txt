@@ -24,7 +24,7 @@ target_include_directories(sonovox_mesh
   PRIVATE ${SONOVOX_MESH_ROOT}/engine)
 target_link_libraries(sonovox_mesh
   PUBLIC sonovox_volume sonovox_gpu glm::glm
-  PRIVATE sonovox_mesh_shaders OpenVDB::openvdb TBB::tbb TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+  PRIVATE sonovox_mesh_shaders TBB::tbb TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(sonovox_mesh PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 endif()

@@ -9,7 +9,7 @@
 #include <tbb/parallel_sort.h>
 
 #include "mesh/mesh_internal.h"
-#include "volume/label_grid.h"
+#include "sonovox/volume/label_volume.h"
 
 namespace sonovox::mesh_internal {
 
@@ -28,15 +28,15 @@ int block_of(int v) { return v >> 3; }
 
 // Cube blocks whose window [8b, 8b + 8]^3 meets the region [lo, hi] (voxels, inclusive) without lying
 // inside it (for a leaf: all eight blocks around it).
-void add_shell(const openvdb::Coord& lo, const openvdb::Coord& hi, bool leaf, std::vector<uint64_t>& keys) {
-  const glm::ivec3 b0(block_of(lo.x()) - 1, block_of(lo.y()) - 1, block_of(lo.z()) - 1);
-  const glm::ivec3 b1(block_of(hi.x()), block_of(hi.y()), block_of(hi.z()));
+void add_shell(const glm::ivec3& lo, const glm::ivec3& hi, bool leaf, std::vector<uint64_t>& keys) {
+  const glm::ivec3 b0(block_of(lo.x) - 1, block_of(lo.y) - 1, block_of(lo.z) - 1);
+  const glm::ivec3 b1(block_of(hi.x), block_of(hi.y), block_of(hi.z));
   for (int z = b0.z; z <= b1.z; ++z) {
     for (int y = b0.y; y <= b1.y; ++y) {
       for (int x = b0.x; x <= b1.x; ++x) {
         // Inside: window fully in the region (never for a leaf, whose voxels differ).
-        const bool inside = !leaf && x * 8 >= lo.x() && x * 8 + 8 <= hi.x() && y * 8 >= lo.y() &&
-                            y * 8 + 8 <= hi.y() && z * 8 >= lo.z() && z * 8 + 8 <= hi.z();
+        const bool inside = !leaf && x * 8 >= lo.x && x * 8 + 8 <= hi.x && y * 8 >= lo.y &&
+                            y * 8 + 8 <= hi.y && z * 8 >= lo.z && z * 8 + 8 <= hi.z;
         if (!inside) keys.push_back(block_key({x, y, z}));
       }
     }
@@ -48,31 +48,21 @@ void add_shell(const openvdb::Coord& lo, const openvdb::Coord& hi, bool leaf, st
 static_assert(std::endian::native == std::endian::little, "leaf words pack labels little-endian");
 
 BrickSet build_bricks(const LabelVolume& volume, bool skin, BrickLeaves leaf_storage) {
-  const LabelTree& tree = volume.impl().grid->tree();
   BrickSet out;
   out.voxel_mm = volume.voxel_mm();
   out.origin_mm = volume.origin_mm();
 
-  std::vector<const LabelLeaf*> leaves;
-  leaves.reserve(tree.leafCount());
-  for (auto it = tree.cbeginLeaf(); it; ++it) leaves.push_back(&*it);
+  const std::vector<LabelLeafView> leaves = volume.leaves();
   std::unordered_map<uint64_t, uint32_t> leaf_index;
   leaf_index.reserve(leaves.size() * 2);
   std::vector<uint64_t> keys;
   keys.reserve(leaves.size() * 8);
   for (uint32_t i = 0; i < leaves.size(); ++i) {
-    const openvdb::Coord o = leaves[i]->origin();
-    leaf_index.emplace(block_key({block_of(o.x()), block_of(o.y()), block_of(o.z())}), i);
-    add_shell(o, o.offsetBy(7), true, keys);
+    const glm::ivec3 o = leaves[i].origin;
+    leaf_index.emplace(block_key({block_of(o.x), block_of(o.y), block_of(o.z)}), i);
+    add_shell(o, o + 7, true, keys);
   }
-  auto tiles = tree.cbeginValueOn();
-  tiles.setMaxDepth(LabelTree::ValueOnCIter::LEAF_DEPTH - 1);
-  for (; tiles; ++tiles) {
-    if (!tiles.isTileValue()) continue;
-    openvdb::CoordBBox box;
-    tiles.getBoundingBox(box);
-    add_shell(box.min(), box.max(), false, keys);
-  }
+  for (const LabelTileView& t : volume.tiles()) add_shell(t.min, t.min + (t.size - 1), false, keys);
   tbb::parallel_sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
 
@@ -82,25 +72,24 @@ BrickSet build_bricks(const LabelVolume& volume, bool skin, BrickLeaves leaf_sto
   (bits ? out.leaf_bits : out.leaf_labels).assign(leaves.size() * (bits ? 16 : 128), 0u);
   std::vector<uint8_t> leaf_has_air(leaves.size()), leaf_has_body(leaves.size());
   tbb::parallel_for(size_t(0), leaves.size(), [&](size_t i) {
-    const LabelLeaf& leaf = *leaves[i];
-    const uint8_t* values = leaf.buffer().data();
-    const auto& mask = leaf.getValueMask();
+    const LabelLeafView& leaf = leaves[i];
+    const uint8_t* values = leaf.labels;
     if (bits) {  // 32 voxels a word: non-zero values under the active mask
       for (uint32_t w = 0; w < 16; ++w) {
         uint32_t nonzero = 0;
         for (uint32_t b = 0; b < 32; ++b) nonzero |= uint32_t(values[w * 32 + b] != 0) << b;
-        out.leaf_bits[i * 16 + w] = nonzero & uint32_t(mask.template getWord<uint64_t>(w / 2) >> (32 * (w % 2)));
+        out.leaf_bits[i * 16 + w] = nonzero & uint32_t(leaf.active[w / 2] >> (32 * (w % 2)));
       }
-    } else if (mask.isOn()) {  // all active: the bytes as they are (4 labels a word, little-endian)
+    } else if (leaf.all_active()) {  // all active: the bytes as they are (4 labels a word, little-endian)
       std::memcpy(&out.leaf_labels[i * 128], values, 512);
     } else {
       for (uint32_t off = 0; off < 512; ++off) {
-        const uint32_t v = mask.isOn(off) ? values[off] : 0u;
+        const uint32_t v = leaf.at(int(off));
         out.leaf_labels[i * 128 + off / 4] |= v << ((off & 3) * 8);
       }
     }
-    leaf_has_air[i] = !mask.isOn();
-    leaf_has_body[i] = !mask.isOff();
+    leaf_has_air[i] = !leaf.all_active();
+    leaf_has_body[i] = !leaf.none_active();
   });
 
   // 27 neighbours per candidate; in skin mode drop blocks whose window cannot hold both air and body.
@@ -108,7 +97,7 @@ BrickSet build_bricks(const LabelVolume& volume, bool skin, BrickLeaves leaf_sto
   std::vector<uint32_t> neighbors(n * 27);
   std::vector<uint8_t> keep(n, 1);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& r) {
-    openvdb::tree::ValueAccessor<const LabelTree> acc(tree);
+    LabelVolume::Reader reader(volume);
     for (size_t i = r.begin(); i != r.end(); ++i) {
       const glm::ivec3 b = key_block(keys[i]);
       bool air = false, body = false;
@@ -123,8 +112,7 @@ BrickSet build_bricks(const LabelVolume& volume, bool skin, BrickLeaves leaf_sto
           has_air = leaf_has_air[entry];
           has_body = leaf_has_body[entry];
         } else {
-          const openvdb::Coord ijk(c.x, c.y, c.z);
-          const uint32_t v = acc.isValueOn(ijk) ? acc.getValue(ijk) : 0u;
+          const uint32_t v = reader.at(c);
           entry = kUniformBit | v;
           has_air = v == 0;
           has_body = v != 0;

@@ -1,5 +1,5 @@
 // Marching cubes in compute shaders (shaders/mc_*.comp) over the BrickSet the CPU reference uses too:
-// [labels →] count → scan → emit, one invocation per (block, surface) pair (see sonovox_shared.h).
+// [labels →] count → scan → emit, one invocation per (block, surface) pair (see shaders/mesh_shared.h).
 // Labels mode first reads each block's labels on the GPU (mc_labels.comp) and makes one pair per
 // wanted label present; the skin has one pair per block and reads membership bits.
 //
@@ -148,6 +148,19 @@ Status read_stages(gpu::TimestampPool& timer, GpuMeshTiming* timing) {
   return ok_status();
 }
 
+// One submission with `scopes` timestamp scopes, which record(cmd, timer) opens and closes; their GPU times
+// go to `timing`.
+template <class Record>
+Status timed_submit(gpu::Context& ctx, uint32_t scopes, GpuMeshTiming* timing, Record&& record) {
+  auto timer = gpu::TimestampPool::create(ctx, scopes);
+  if (!timer) return timer.error();
+  SVX_TRY(ctx.submit_and_wait([&](VkCommandBuffer cmd) -> Status {
+    timer->reset(cmd);
+    return record(cmd, *timer);
+  }));
+  return read_stages(*timer, timing);
+}
+
 }  // namespace
 
 Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume, const MarchingCubesDesc& desc,
@@ -221,18 +234,13 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
     SVX_TRY(buf.set(ctx, sh::kMcBindingLabelSets, size_t(n) * 32, "mc label sets"));
     auto set = make_set(ctx, *pool, pipes->labels, buf.bindings());
     if (!set) return set.error();
-    auto timer = gpu::TimestampPool::create(ctx, 1);
-    if (!timer) return timer.error();
     push.total = n;
-    Status st = ctx.submit_and_wait([&](VkCommandBuffer cmd) -> Status {
-      timer->reset(cmd);
-      const uint32_t s = timer->begin(cmd, "labels");
-      if (Status r = record_pass(ctx, cmd, pipes->labels, *set, push, 0, n); !r) return r;
-      timer->end(cmd, s);
+    SVX_TRY(timed_submit(ctx, 1, timing, [&](VkCommandBuffer cmd, gpu::TimestampPool& timer) -> Status {
+      const uint32_t s = timer.begin(cmd, "labels");
+      SVX_TRY(record_pass(ctx, cmd, pipes->labels, *set, push, 0, n));
+      timer.end(cmd, s);
       return ok_status();
-    });
-    if (!st) return st.error();
-    SVX_TRY(read_stages(*timer, timing));
+    }));
     pairs = label_pairs(static_cast<const uint32_t*>(buf.b[sh::kMcBindingLabelSets].mapped()), n, mode);
     SVX_TRY(buf.set(ctx, sh::kMcBindingBlockPairs, pairs.block_pairs.size() * 4, "mc block pairs", pairs.block_pairs.data()));
     SVX_TRY(buf.set(ctx, sh::kMcBindingPairEntries, pairs.entries.size() * 4, "mc pair entries", pairs.entries.data()));
@@ -255,25 +263,20 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
   }
   auto count_set = make_set(ctx, *pool, pipes->count, buf.bindings());
   if (!count_set) return count_set.error();
-  auto timer1 = gpu::TimestampPool::create(ctx, 2);
-  if (!timer1) return timer1.error();
   push.total = np;
-  Status st = ctx.submit_and_wait([&](VkCommandBuffer cmd) -> Status {
-    timer1->reset(cmd);
-    uint32_t s = timer1->begin(cmd, "count");
-    if (Status r = record_pass(ctx, cmd, pipes->count, *count_set, push, 0, np); !r) return r;
-    timer1->end(cmd, s);
+  SVX_TRY(timed_submit(ctx, 2, timing, [&](VkCommandBuffer cmd, gpu::TimestampPool& timer) -> Status {
+    uint32_t s = timer.begin(cmd, "count");
+    SVX_TRY(record_pass(ctx, cmd, pipes->count, *count_set, push, 0, np));
+    timer.end(cmd, s);
     gpu::compute_barrier(cmd);
-    s = timer1->begin(cmd, "scan");
+    s = timer.begin(cmd, "scan");
     pipes->scan.bind(cmd);
     pipes->scan.bind_set(cmd, *count_set);
     pipes->scan.push(cmd, push);
     vkCmdDispatch(cmd, 1, 1, 1);
-    timer1->end(cmd, s);
+    timer.end(cmd, s);
     return ok_status();
-  });
-  if (!st) return st.error();
-  SVX_TRY(read_stages(*timer1, timing));
+  }));
   const auto offsets_span = buf.b[sh::kMcBindingOffsets].mapped_span<uint32_t>();
   const std::vector<uint32_t> offsets(offsets_span.begin(), offsets_span.begin() + long(np + 1) * 2);
   const uint64_t nv = offsets[size_t(np) * 2], nt = offsets[size_t(np) * 2 + 1];
@@ -312,11 +315,8 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
     if (!set) return set.error();
     sets.push_back(*set);
   }
-  auto timer2 = gpu::TimestampPool::create(ctx, 1);
-  if (!timer2) return timer2.error();
-  st = ctx.submit_and_wait([&](VkCommandBuffer cmd) -> Status {
-    timer2->reset(cmd);
-    const uint32_t s = timer2->begin(cmd, "emit");
+  SVX_TRY(timed_submit(ctx, 1, timing, [&](VkCommandBuffer cmd, gpu::TimestampPool& timer) -> Status {
+    const uint32_t s = timer.begin(cmd, "emit");
     for (size_t ci = 0; ci < chunks.size(); ++ci) {
       const McChunk& c = chunks[ci];
       if (c.v1 == c.v0) continue;  // no vertices, no triangles
@@ -333,16 +333,12 @@ Result<MeshSet> marching_cubes_gpu(gpu::Context& ctx, const LabelVolume& volume,
         p.outputs = glm::uvec4(uint32_t(at[0]), uint32_t(at[0] >> 32), uint32_t(at[1]), uint32_t(at[1] >> 32));
         p.triangles = glm::uvec4(uint32_t(at[2]), uint32_t(at[2] >> 32), 0u, 0u);
       }
-      if (Status r = record_pass(ctx, cmd, pipes->emit, sets[ci], p, c.first, c.count * sh::kMcEmitLanes,
-                                 sh::kMcEmitLanes * sh::kMcEmitPairsPerGroup); !r) {
-        return r;
-      }
+      SVX_TRY(record_pass(ctx, cmd, pipes->emit, sets[ci], p, c.first, c.count * sh::kMcEmitLanes,
+                          sh::kMcEmitLanes * sh::kMcEmitPairsPerGroup));
     }
-    timer2->end(cmd, s);
+    timer.end(cmd, s);
     return ok_status();
-  });
-  if (!st) return st.error();
-  SVX_TRY(read_stages(*timer2, timing));
+  }));
   if (timing) timing->outputs_in_place = out.in_place;
   if (out.in_place) return mc_finish_in_place(std::move(out), volume);
   return mc_unpack(pairs, offsets, buf.b[sh::kMcBindingPositions], buf.b[sh::kMcBindingNormals],

@@ -23,7 +23,7 @@ McPairs skin_pairs(uint32_t blocks);
 // Labels: one pair per wanted label among each block's cube corners (`label_sets`: 8 words a block).
 McPairs label_pairs(const uint32_t* label_sets, uint32_t blocks, const McMode& mode);
 
-// The case table (see kMcTable* in sonovox_shared.h).
+// The case table (see kMcTable* in shaders/mesh_shared.h).
 std::vector<uint32_t> mc_table_words();
 
 // Bytes past the end of the output buffers, so every chunk binds a non-empty range at its own offset.

@@ -8,6 +8,7 @@
 #include <glm/vec3.hpp>
 
 #include "sonovox/mesh/surface_mesh.h"
+#include "mesh/mesh_layout.h"
 #include "sonovox/volume/label_volume.h"
 
 namespace sonovox::mesh_internal {
@@ -70,7 +71,7 @@ struct McMode {
 };
 // Where a vertex sits along its edge (0: start, 1: end) from the 27-voxel membership counts n0, n1 of the
 // edge's ends: the 1/2 level of the box-filtered membership, kept within [kMinCrossing, 1 - kMinCrossing].
-inline constexpr double kMinCrossing = 0.1;  // = kMcMinCrossing of shaders/sonovox_shared.h
+inline constexpr double kMinCrossing = 0.1;  // = kMcMinCrossing of shaders/mesh_shared.h
 double edge_crossing(int n0, int n1);
 McCounts count_block(const BrickSet& bricks, uint32_t block, const McMode& mode);
 // Emits one block's vertices (keys ascending) and triangles; a triangle's vertex in another block is

@@ -5,7 +5,7 @@
 #include <tbb/parallel_for.h>
 
 #include "mesh/mesh_internal.h"
-#include "volume/label_grid.h"
+#include "sonovox/volume/label_volume.h"
 
 namespace sonovox::mesh_internal {
 
@@ -27,10 +27,11 @@ void other_axes(int a, int& p, int& q) {
 }
 
 struct Region {
-  openvdb::Coord lo;
+  glm::ivec3 lo;
   int size;                      // 8 for a leaf, the tile's edge otherwise
-  const LabelLeaf* leaf;         // nullptr: a tile of value `value`
+  LabelLeafView leaf;            // leaf.labels == nullptr: a tile of value `value`
   uint8_t value;
+  bool is_leaf() const { return leaf.labels != nullptr; }
 };
 
 // One mask of faces: voxels with coordinate `w` along axis `a`, facing `positive` side; cell (i, j) is the
@@ -38,23 +39,18 @@ struct Region {
 struct MaskInfo {
   int a, w;
   bool positive;
-  openvdb::Coord lo;  // p and q origin (a component unused)
+  glm::ivec3 lo;  // p and q origin (a component unused)
   int size;
 };
 
-uint8_t leaf_value(const LabelLeaf& leaf, const openvdb::Coord& local) {
-  const uint32_t off = uint32_t((local.x() << 6) | (local.y() << 3) | local.z());
-  return leaf.isValueOn(off) ? leaf.getValue(off) : 0;
+uint8_t leaf_value(const LabelLeafView& leaf, const glm::ivec3& local) {
+  return leaf.at(LabelLeafView::offset(local.x, local.y, local.z));
 }
 
-template <class Acc>
-uint8_t tree_value(const Acc& acc, const openvdb::Coord& ijk) {
-  return acc.isValueOn(ijk) ? acc.getValue(ijk) : 0;
-}
-
-// Calls fn(info, mask) for every mask of `region` that can hold a face.
-template <class Acc, class Fn>
-void region_masks(const Region& r, const Acc& acc, const McMode& mode, std::vector<uint16_t>& mask, Fn&& fn) {
+// Calls fn(info, mask) for every mask of `region` that can hold a face; `reader` reads across its sides.
+template <class Fn>
+void region_masks(const Region& r, LabelVolume::Reader& reader, const McMode& mode, std::vector<uint16_t>& mask,
+                  Fn&& fn) {
   const int s = r.size;
   mask.resize(size_t(s) * size_t(s));
   for (int a = 0; a < 3; ++a) {
@@ -63,23 +59,23 @@ void region_masks(const Region& r, const Acc& acc, const McMode& mode, std::vect
     for (int positive = 0; positive < 2; ++positive) {
       const int step = positive ? 1 : -1;
       // A tile only has faces on its boundary slice; a leaf on each of its slices.
-      const int w0 = r.leaf ? 0 : (positive ? s - 1 : 0), w1 = r.leaf ? s - 1 : w0;
+      const int w0 = r.is_leaf() ? 0 : (positive ? s - 1 : 0), w1 = r.is_leaf() ? s - 1 : w0;
       for (int w = w0; w <= w1; ++w) {
         bool any = false;
         for (int j = 0; j < s; ++j) {
           for (int i = 0; i < s; ++i) {
-            openvdb::Coord local(0, 0, 0);
+            glm::ivec3 local(0);
             local[a] = w;
             local[p] = i;
             local[q] = j;
-            const uint8_t v = r.leaf ? leaf_value(*r.leaf, local) : r.value;
-            openvdb::Coord nb = local;
+            const uint8_t v = r.is_leaf() ? leaf_value(r.leaf, local) : r.value;
+            glm::ivec3 nb = local;
             nb[a] += step;
             uint8_t n;
-            if (r.leaf && nb[a] >= 0 && nb[a] < 8) {
-              n = leaf_value(*r.leaf, nb);
+            if (r.is_leaf() && nb[a] >= 0 && nb[a] < 8) {
+              n = leaf_value(r.leaf, nb);
             } else {
-              n = tree_value(acc, r.lo + nb);
+              n = reader.at(r.lo + nb);
             }
             const uint16_t layer = face_layer(v, n, mode);
             mask[size_t(j) * size_t(s) + size_t(i)] = layer;
@@ -94,19 +90,14 @@ void region_masks(const Region& r, const Acc& acc, const McMode& mode, std::vect
   }
 }
 
-std::vector<Region> regions_of(const LabelTree& tree, const McMode& mode) {
+std::vector<Region> regions_of(const LabelVolume& volume, const McMode& mode) {
   std::vector<Region> regions;
-  regions.reserve(tree.leafCount());
-  for (auto it = tree.cbeginLeaf(); it; ++it) regions.push_back({it->origin(), 8, &*it, 0});
-  auto tiles = tree.cbeginValueOn();
-  tiles.setMaxDepth(LabelTree::ValueOnCIter::LEAF_DEPTH - 1);
-  for (; tiles; ++tiles) {
-    if (!tiles.isTileValue()) continue;
-    const uint8_t v = *tiles;
-    if (v == 0 || (!mode.skin && !mode.wanted[v])) continue;
-    openvdb::CoordBBox box;
-    tiles.getBoundingBox(box);
-    regions.push_back({box.min(), box.dim().x(), nullptr, v});
+  const std::vector<LabelLeafView> leaves = volume.leaves();
+  regions.reserve(leaves.size());
+  for (const LabelLeafView& leaf : leaves) regions.push_back({leaf.origin, 8, leaf, 0});
+  for (const LabelTileView& t : volume.tiles()) {
+    if (t.label == 0 || (!mode.skin && !mode.wanted[t.label])) continue;
+    regions.push_back({t.min, t.size, LabelLeafView{}, t.label});
   }
   return regions;
 }
@@ -137,15 +128,14 @@ void greedy_rectangles(std::vector<uint16_t>& mask, int size,
 }
 
 std::vector<FaceRect> exposed_faces(const LabelVolume& volume, const McMode& mode, bool merge) {
-  const LabelTree& tree = volume.impl().grid->tree();
-  const std::vector<Region> regions = regions_of(tree, mode);
+  const std::vector<Region> regions = regions_of(volume, mode);
   std::vector<std::vector<FaceRect>> per_region(regions.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, regions.size(), 256), [&](const tbb::blocked_range<size_t>& rr) {
-    openvdb::tree::ValueAccessor<const LabelTree> acc(tree);
+    LabelVolume::Reader reader(volume);
     std::vector<uint16_t> mask;
     for (size_t ri = rr.begin(); ri != rr.end(); ++ri) {
       auto& out = per_region[ri];
-      region_masks(regions[ri], acc, mode, mask, [&](const MaskInfo& m, std::vector<uint16_t>& cells) {
+      region_masks(regions[ri], reader, mode, mask, [&](const MaskInfo& m, std::vector<uint16_t>& cells) {
         int p, q;
         other_axes(m.a, p, q);
         auto emit = [&](int i, int j, int w, int h, uint16_t id) {
@@ -174,15 +164,14 @@ std::vector<FaceRect> exposed_faces(const LabelVolume& volume, const McMode& mod
 }
 
 std::array<uint64_t, 256> count_faces(const LabelVolume& volume, const McMode& mode) {
-  const LabelTree& tree = volume.impl().grid->tree();
-  const std::vector<Region> regions = regions_of(tree, mode);
+  const std::vector<Region> regions = regions_of(volume, mode);
   tbb::enumerable_thread_specific<std::array<uint64_t, 256>> counts([] { return std::array<uint64_t, 256>{}; });
   tbb::parallel_for(tbb::blocked_range<size_t>(0, regions.size(), 256), [&](const tbb::blocked_range<size_t>& rr) {
-    openvdb::tree::ValueAccessor<const LabelTree> acc(tree);
+    LabelVolume::Reader reader(volume);
     std::vector<uint16_t> mask;
     auto& local = counts.local();
     for (size_t ri = rr.begin(); ri != rr.end(); ++ri) {
-      region_masks(regions[ri], acc, mode, mask, [&](const MaskInfo&, std::vector<uint16_t>& cells) {
+      region_masks(regions[ri], reader, mode, mask, [&](const MaskInfo&, std::vector<uint16_t>& cells) {
         for (uint16_t id : cells) {
           if (id != kNoFace) ++local[id];
         }

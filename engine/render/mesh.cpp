@@ -6,7 +6,7 @@
 #include <string>
 #include <unordered_map>
 
-#include "sonovox/gpu/shared.h"
+#include "render_layout.h"
 
 namespace sonovox::render {
 

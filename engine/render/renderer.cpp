@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "renderer_internal.h"
-#include "sonovox/gpu/shared.h"
+#include "render_layout.h"
 #include "sonovox/shaders/render_mesh_frag.h"
 #include "sonovox/shaders/render_mesh_vert.h"
 #include "sonovox/shaders/render_panel_frag.h"

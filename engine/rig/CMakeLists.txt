@@ -15,10 +15,10 @@ sonovox_add_shaders(TARGET sonovox_rig_shaders SOURCES ${SONOVOX_RIG_SHADERS} IN
 add_library(sonovox_rig STATIC ${SONOVOX_RIG_SOURCES})
 target_include_directories(sonovox_rig
   PUBLIC ${SONOVOX_RIG_ROOT}/engine/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${SONOVOX_RIG_ROOT}/engine ${NANOVDB_INCLUDE_DIR})
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${SONOVOX_RIG_ROOT}/engine)
 target_link_libraries(sonovox_rig
   PUBLIC sonovox_mesh sonovox_volume sonovox_gpu glm::glm
-  PRIVATE sonovox_rig_shaders sonovox_core sonovox_assets OpenVDB::openvdb TBB::tbb TinyGLTF::TinyGLTF
+  PRIVATE sonovox_rig_shaders sonovox_core sonovox_assets TBB::tbb TinyGLTF::TinyGLTF
           nlohmann_json::nlohmann_json Qhull::qhull_r)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(sonovox_rig PRIVATE -Wall -Wextra -Wno-missing-field-initializers)

@@ -7,6 +7,7 @@
 #include <glm/glm.hpp>
 
 #include "rig_map_internal.h"
+#include "sonovox/enum_names.h"
 #include "rig_skin_internal.h"
 #include "sonovox/rig/skinning.h"
 
@@ -205,22 +206,12 @@ InverseResult invert_point(const OwnershipField& field, const Deformation& defor
 
 using namespace rig_map_internal;
 
-std::string_view mapping_mode_name(MappingMode mode) {
-  switch (mode) {
-    case MappingMode::Sphere: return "sphere";
-    case MappingMode::Hull: return "hull";
-    case MappingMode::Inverse: return "inverse";
-  }
-  return "?";
-}
+constexpr EnumName<MappingMode> kMappingModes[] = {
+    {MappingMode::Sphere, "sphere"}, {MappingMode::Hull, "hull"}, {MappingMode::Inverse, "inverse"}};
 
-Result<MappingMode> parse_mapping_mode(std::string_view name) {
-  if (name == "sphere") return MappingMode::Sphere;
-  if (name == "hull") return MappingMode::Hull;
-  if (name == "inverse") return MappingMode::Inverse;
-  return fail(ErrorCode::InvalidArgument,
-              "unknown mapping '" + std::string(name) + "': expected sphere, hull or inverse");
-}
+std::string_view mapping_mode_name(MappingMode mode) { return enum_name(kMappingModes, mode); }
+
+Result<MappingMode> parse_mapping_mode(std::string_view name) { return parse_enum(kMappingModes, name, "mapping"); }
 
 RestMapper::RestMapper(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 RestMapper::RestMapper(RestMapper&&) noexcept = default;

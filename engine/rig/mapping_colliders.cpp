@@ -11,7 +11,6 @@
 
 #include "rig_map_internal.h"
 #include "sonovox/rig/skinning.h"
-#include "volume/label_grid.h"
 
 namespace sonovox {
 namespace rig_map_internal {
@@ -100,25 +99,26 @@ FieldStats gather_field_stats(const OwnershipField& field) {
   }
   std::vector<std::vector<glm::dvec3>> samples(n);
   const LabelVolume& owners = field.owners();
-  const LabelGrid& grid = *owners.impl().grid;
-  for (auto it = grid.cbeginValueOn(); it; ++it) {
-    const uint8_t v = *it;
-    if (v == kNoOwner || v > n) continue;
+  // Every owned voxel or tile: its corners bound the joint's reach; every 8th voxel (and every tile) is a
+  // sample for the fits.
+  auto add = [&](uint8_t v, const glm::ivec3& lo, int size) {
+    if (v == kNoOwner || v > n) return;
     const size_t j = size_t(v - 1);
-    openvdb::CoordBBox box;
-    it.getBoundingBox(box);  // a voxel, or a tile of many
-    const openvdb::Coord lo = box.min(), hi = box.max();
-    for (int corner = 0; corner < 8; ++corner) {  // tiles: their corners bound the reach
-      const glm::dvec3 ijk((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(),
-                           (corner & 4) ? hi.z() : lo.z());
+    const glm::ivec3 hi = lo + (size - 1);
+    for (int corner = 0; corner < 8; ++corner) {
+      const glm::dvec3 ijk((corner & 1) ? hi.x : lo.x, (corner & 2) ? hi.y : lo.y, (corner & 4) ? hi.z : lo.z);
       const glm::dvec3 p = owners.index_to_world(ijk);
       stats.reach_mm[j] = std::max(stats.reach_mm[j], segment_distance(heads[j], tails[j], p));
-      if (box.volume() == 1) break;
+      if (size == 1) break;
     }
-    const openvdb::Coord c = lo;
-    if (((c.x() | c.y() | c.z()) & 1) == 0 || box.volume() > 1)  // every 8th voxel is enough for the fits
-      samples[j].push_back(owners.index_to_world(glm::dvec3(c.x(), c.y(), c.z())));
+    if (((lo.x | lo.y | lo.z) & 1) == 0 || size > 1) samples[j].push_back(owners.index_to_world(glm::dvec3(lo)));
+  };
+  for (const LabelLeafView& leaf : owners.leaves()) {
+    for (int off = 0; off < 512; ++off) {
+      if (leaf.is_active(off)) add(leaf.labels[off], leaf.origin + glm::ivec3(off >> 6, (off >> 3) & 7, off & 7), 1);
+    }
   }
+  for (const LabelTileView& t : owners.tiles()) add(t.label, t.min, t.size);
   const double half_voxel = 0.87 * owners.voxel_mm();
   for (size_t j = 0; j < n; ++j) {
     if (samples[j].empty()) continue;

@@ -17,7 +17,6 @@
 #include <tbb/parallel_for.h>
 
 #include "rig/rig_skin_internal.h"
-#include "volume/label_grid.h"
 
 namespace sonovox {
 namespace rig_internal {
@@ -213,9 +212,8 @@ Result<OwnershipField> OwnershipField::build(const LabelVolume& body, const Skel
   grid.cls.assign(total, kAir);
   const std::vector<Segment> segs = bone_segments(skeleton);
   std::vector<uint8_t> owner(total, kNoOwner);
-  const LabelGrid& vdb = *body.impl().grid;
   tbb::parallel_for(tbb::blocked_range<int>(1, grid.dims.z - 1), [&](const tbb::blocked_range<int>& zr) {
-    auto acc = vdb.getConstAccessor();
+    LabelVolume::Reader reader(body);
     for (int cz = zr.begin(); cz < zr.end(); ++cz)
       for (int cy = 1; cy < grid.dims.y - 1; ++cy)
         for (int cx = 1; cx < grid.dims.x - 1; ++cx) {
@@ -224,7 +222,7 @@ Result<OwnershipField> OwnershipField::build(const LabelVolume& body, const Skel
           for (int k = 0; k < r; ++k)
             for (int j = 0; j < r; ++j)
               for (int i = 0; i < r; ++i) {
-                const uint8_t l = acc.getValue(openvdb::Coord(b0.x + i, b0.y + j, b0.z + k));
+                const uint8_t l = reader.at(b0 + glm::ivec3(i, j, k));
                 if (l == 0) continue;
                 any_body = true;
                 any_bone |= is_bone_label(l);

@@ -6,7 +6,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
-#include "sonovox/gpu/shared.h"
+#include "sonovox/rig/rig_layout.h"
 #include "sonovox/rig/mapping.h"
 
 namespace sonovox::rig_map_internal {

@@ -10,7 +10,7 @@
 #include <glm/vec3.hpp>
 
 #include "sonovox/gpu/gpu.h"
-#include "sonovox/gpu/shared.h"
+#include "sonovox/rig/rig_layout.h"
 #include "sonovox/rig/deformation.h"
 #include "sonovox/rig/skeleton.h"
 #include "sonovox/rig/weights.h"

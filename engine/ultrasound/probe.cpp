@@ -1,5 +1,6 @@
 // Probe presets, validation, frames, scan-line geometry and the fan's place in the image.
 #include "sonovox/ultrasound/probe.h"
+#include "sonovox/enum_names.h"
 
 #include <algorithm>
 #include <cmath>
@@ -30,22 +31,12 @@ double apex_radius(const ProbeDesc& p) { return p.type == ProbeType::Convex ? p.
 
 }  // namespace
 
-const char* to_string(ProbeType type) {
-  switch (type) {
-    case ProbeType::Convex: return "convex";
-    case ProbeType::Linear: return "linear";
-    case ProbeType::Phased: return "phased";
-  }
-  return "?";
-}
+constexpr EnumName<ProbeType> kProbeTypes[] = {
+    {ProbeType::Convex, "convex"}, {ProbeType::Linear, "linear"}, {ProbeType::Phased, "phased"}};
 
-Result<ProbeType> parse_probe_type(std::string_view text) {
-  if (text == "convex") return ProbeType::Convex;
-  if (text == "linear") return ProbeType::Linear;
-  if (text == "phased") return ProbeType::Phased;
-  return fail(ErrorCode::InvalidArgument, "unknown probe type '", std::string(text),
-              "': expected convex, linear or phased");
-}
+const char* to_string(ProbeType type) { return enum_name(kProbeTypes, type).data(); }
+
+Result<ProbeType> parse_probe_type(std::string_view text) { return parse_enum(kProbeTypes, text, "probe type"); }
 
 ProbeDesc probe_preset(ProbeType type) {
   ProbeDesc p;

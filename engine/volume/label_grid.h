@@ -19,6 +19,11 @@ struct LabelVolume::Impl {
 };
 
 namespace volume_internal {
+// The OpenVDB side of a LabelVolume, for engine/volume's own files and its white-box tests.
+struct GridAccess {
+  static LabelVolume::Impl& of(LabelVolume& v) { return v.impl(); }
+  static const LabelVolume::Impl& of(const LabelVolume& v) { return v.impl(); }
+};
 // openvdb::initialize() and LabelGrid::registerGrid(), once per process; thread-safe.
 void ensure_openvdb();
 // A linear transform: voxel size and the world position of voxel (0,0,0)'s centre.

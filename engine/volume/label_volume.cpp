@@ -1,11 +1,12 @@
 #include "volume/label_grid.h"
 
-#include "core/host_memory.h"
+#include "sonovox/host_memory.h"
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <optional>
+#include <type_traits>
 #include <memory>
 #include <mutex>
 #include <vector>
@@ -37,9 +38,10 @@ openvdb::math::Transform::Ptr make_transform(double voxel_mm, const glm::dvec3& 
 
 LabelVolume adopt(LabelGrid::Ptr grid, TissueTable tissues, VolumeMetadata meta) {
   LabelVolume v;
-  v.impl().grid = std::move(grid);
-  v.impl().tissues = std::move(tissues);
-  v.impl().meta = std::move(meta);
+  LabelVolume::Impl& impl = GridAccess::of(v);
+  impl.grid = std::move(grid);
+  impl.tissues = std::move(tissues);
+  impl.meta = std::move(meta);
   return v;
 }
 
@@ -124,14 +126,12 @@ Result<LabelVolume> LabelVolume::from_slices(const SliceStackGeometry& g, const 
     // memory before allocating anything (a forged PNG header, an absurd size).
     const int threads = std::max(1, std::min(tbb::this_task_arena::max_concurrency(), slabs));
     const double need = double(g.width) * double(g.height) * kLeafDim * threads;
-    const uint64_t avail = core_internal::host_memory_available();
+    const uint64_t avail = host_memory_available();
     if (need > double(avail)) {
-      char need_s[32], avail_s[32];
-      core_internal::format_gib(need_s, uint64_t(std::min(need, 1.8e19)));
-      core_internal::format_gib(avail_s, avail);
       return fail(ErrorCode::OutOfMemory, "slice stack of ", g.width, " x ", g.height, " x ", g.slices,
-                  " voxels needs ", need_s, " of working memory (", kLeafDim, " slices per thread x ", threads,
-                  " threads), more than the ", avail_s, " of memory available");
+                  " voxels needs ", format_gib(uint64_t(std::min(need, 1.8e19))), " of working memory (", kLeafDim,
+                  " slices per thread x ", threads, " threads), more than the ", format_gib(avail),
+                  " of memory available");
     }
   }
   std::vector<SlabNodes> nodes(slabs);
@@ -237,10 +237,13 @@ struct LabelVolume::Reader::Impl {
   openvdb::tree::ValueAccessor<const LabelTree> acc;
 };
 LabelVolume::Reader::Reader(const LabelVolume& volume)
-    : impl_(std::make_unique<Impl>(Impl{openvdb::tree::ValueAccessor<const LabelTree>(volume.impl().grid->tree())})) {}
+    : impl_(std::make_unique<Impl>(Impl{openvdb::tree::ValueAccessor<const LabelTree>(volume_internal::GridAccess::of(volume).grid->tree())})) {}
 LabelVolume::Reader::Reader(Reader&&) noexcept = default;
 LabelVolume::Reader::~Reader() = default;
-uint8_t LabelVolume::Reader::at(const glm::ivec3& ijk) { return impl_->acc.getValue(openvdb::Coord(ijk.x, ijk.y, ijk.z)); }
+uint8_t LabelVolume::Reader::at(const glm::ivec3& ijk) {
+  uint8_t v = 0;
+  return impl_->acc.probeValue(openvdb::Coord(ijk.x, ijk.y, ijk.z), v) ? v : uint8_t(0);
+}
 
 IndexBox LabelVolume::active_bbox() const {
   openvdb::CoordBBox box;
@@ -276,6 +279,34 @@ std::array<uint64_t, 256> LabelVolume::label_histogram() const {
 
 uint64_t LabelVolume::memory_bytes() const { return impl_->grid->memUsage(); }
 uint64_t LabelVolume::leaf_count() const { return impl_->grid->tree().leafCount(); }
+
+// A leaf's active mask is one array of eight words (NodeMask<3>'s only member): the view points at it.
+using LeafMask = LabelLeaf::NodeMaskType;
+static_assert(sizeof(LeafMask) == 8 * sizeof(uint64_t) && std::is_standard_layout_v<LeafMask>);
+
+std::vector<LabelLeafView> LabelVolume::leaves() const {
+  const LabelTree& tree = impl_->grid->tree();
+  std::vector<LabelLeafView> out;
+  out.reserve(tree.leafCount());
+  for (auto it = tree.cbeginLeaf(); it; ++it) {
+    const openvdb::Coord o = it->origin();
+    out.push_back({{o.x(), o.y(), o.z()}, it->buffer().data(), reinterpret_cast<const uint64_t*>(&it->getValueMask())});
+  }
+  return out;
+}
+
+std::vector<LabelTileView> LabelVolume::tiles() const {
+  std::vector<LabelTileView> out;
+  auto it = impl_->grid->tree().cbeginValueOn();
+  it.setMaxDepth(LabelTree::ValueOnCIter::LEAF_DEPTH - 1);
+  for (; it; ++it) {
+    if (!it.isTileValue()) continue;
+    openvdb::CoordBBox box;
+    it.getBoundingBox(box);
+    out.push_back({{box.min().x(), box.min().y(), box.min().z()}, box.dim().x(), *it});
+  }
+  return out;
+}
 
 const TissueTable& LabelVolume::tissues() const { return impl_->tissues; }
 void LabelVolume::set_tissues(TissueTable table) { impl_->tissues = std::move(table); }

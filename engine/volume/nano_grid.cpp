@@ -16,7 +16,7 @@ constexpr uint64_t kMaxNanoBytes = 0xFFFFFFF0ull;
 }  // namespace
 
 Result<NanoLabelGrid> make_nano_grid(const LabelVolume& volume) {
-  const LabelGrid& labels = *volume.impl().grid;
+  const LabelGrid& labels = *volume_internal::GridAccess::of(volume).grid;
   try {
     // Value-converting deep copy: same topology, tiles and active states, int16 values.
     auto tree = std::make_shared<Int16Tree>(labels.tree());

@@ -13,7 +13,7 @@
 #include <optional>
 
 #include "sonovox/atomic_file.h"
-#include "core/host_memory.h"
+#include "sonovox/host_memory.h"
 
 namespace fs = std::filesystem;
 
@@ -120,13 +120,10 @@ Status decode(const uint8_t* data, size_t size, const std::string& name, int exp
     // Refuse before allocating: a size beyond the host's memory, or more pixels than the file's bytes can
     // hold (zlib expands at most ~1032:1, and each row has a filter byte), i.e. a forged or truncated header.
     const uint64_t pixels = uint64_t(job.w) * uint64_t(job.h);
-    const uint64_t avail = core_internal::host_memory_available();
+    const uint64_t avail = host_memory_available();
     if (pixels > avail) {
-      char need_s[32], avail_s[32];
-      core_internal::format_gib(need_s, pixels);
-      core_internal::format_gib(avail_s, avail);
-      return fail(ErrorCode::OutOfMemory, name, ": slice is ", job.w, " x ", job.h, " pixels (", need_s,
-                  "), more than the ", avail_s, " of memory available");
+      return fail(ErrorCode::OutOfMemory, name, ": slice is ", job.w, " x ", job.h, " pixels (", format_gib(pixels),
+                  "), more than the ", format_gib(avail), " of memory available");
     }
     if (pixels + uint64_t(job.h) > uint64_t(size) * 1032 + 4096) {
       return fail(ErrorCode::InvalidArgument, name, ": truncated PNG: its header says ", job.w, " x ", job.h,

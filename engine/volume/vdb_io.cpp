@@ -26,7 +26,7 @@ constexpr int kFormatVersion = 1;
 Status write_vdb(const LabelVolume& volume, const std::string& path) {
   volume_internal::ensure_openvdb();
   // Shallow copy so that metadata added for the file does not touch the caller's grid.
-  LabelGrid::Ptr grid = volume.impl().grid->copy();
+  LabelGrid::Ptr grid = volume_internal::GridAccess::of(volume).grid->copy();
   grid->setName("labels");
   grid->insertMeta(kMetaTissues, openvdb::StringMetadata(volume.tissues().to_tsv()));
   grid->insertMeta(kMetaSource, openvdb::StringMetadata(volume.metadata().source));

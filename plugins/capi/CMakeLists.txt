@@ -1,9 +1,6 @@
 # libsonovox.so: the stable C ABI over the engine's public C++ API (include/sonovox/sonovox.h).
 # Only svx_* symbols are exported: -fvisibility=hidden for our sources and a version script for
 # everything linked in statically (the engine libraries are built with -fPIC: CMAKE_POSITION_INDEPENDENT_CODE).
-if(NOT TARGET sonovox_ultrasound OR NOT TARGET sonovox_mesh)
-  return()
-endif()
 get_filename_component(SONOVOX_CAPI_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 
 add_library(libsonovox SHARED capi_context.cpp capi_body.cpp capi_rig.cpp capi_scan.cpp)

@@ -1,5 +1,6 @@
 #include "cli_util.h"
 #include "sonovox/exit_status.h"
+#include "sonovox/volume/body.h"
 
 #include <unistd.h>
 
@@ -120,6 +121,12 @@ void end_progress() {
     std::fprintf(stderr, "\n");
     g_progress_drawn = false;
   }
+}
+
+Result<LabelVolume> load_body_with_progress(const std::string& spec) {
+  auto body = load_body(spec, terminal_progress("loading"));
+  end_progress();
+  return body;
 }
 
 int report(const std::string& command, const Error& error) {

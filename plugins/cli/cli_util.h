@@ -34,6 +34,8 @@ Result<double> parse_number(const std::string& option, const std::string& text);
 // A progress callback that draws "label  done/total" on stderr when stderr is a terminal; else silent.
 ProgressFn terminal_progress(const std::string& label);
 void end_progress();
+// load_body (a path or a built-in body's name) with "loading" progress on a terminal.
+Result<LabelVolume> load_body_with_progress(const std::string& spec);
 
 // Prints "sonovox <command>: <message>" to stderr and returns the exit code for `code`.
 int report(const std::string& command, const Error& error);

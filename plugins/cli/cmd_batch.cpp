@@ -479,8 +479,7 @@ int cmd_batch(int argc, char** argv) {
     plan = std::move(*r);
     plan_desc = *p;
   }
-  auto body = load_body(a.positional[0], terminal_progress("loading"));
-  end_progress();
+  auto body = load_body_with_progress(a.positional[0]);
   if (!body) return report("batch", body.error());
   std::optional<PosedBody> posed_body;  // handed to the scan session once the GPU is up
   if (rig_request->active()) {

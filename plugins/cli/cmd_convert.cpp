@@ -17,8 +17,7 @@ int cmd_convert(int argc, char** argv) {
   if (out.size() < 4 || out.substr(out.size() - 4) != ".vdb") {
     return report("convert", fail(ErrorCode::InvalidArgument, "output '", out, "' must end in .vdb"));
   }
-  auto body = load_body(args->positional[0], terminal_progress("loading"));
-  end_progress();
+  auto body = load_body_with_progress(args->positional[0]);
   if (!body) return report("convert", body.error());
   if (Status st = write_vdb(*body, out); !st) return report("convert", st.error());
   std::cerr << "wrote " << out << " (" << body->active_voxels() << " active voxels)\n";

@@ -87,8 +87,7 @@ nlohmann::json stats_json(const MeshStats& s) {
 int cmd_mesh(int argc, char** argv) {
   auto req = parse_request(argc, argv);
   if (!req) return report("mesh", req.error());
-  auto body = load_body(req->body, terminal_progress("loading"));
-  end_progress();
+  auto body = load_body_with_progress(req->body);
   if (!body) return report("mesh", body.error());
   const auto hist = body->label_histogram();
   for (uint8_t g : req->selection.labels) {

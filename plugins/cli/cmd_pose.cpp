@@ -72,8 +72,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 int cmd_pose(int argc, char** argv) {
   auto req = parse_request(argc, argv);
   if (!req) return report("pose", req.error());
-  auto body = load_body(req->body, terminal_progress("loading"));
-  end_progress();
+  auto body = load_body_with_progress(req->body);
   if (!body) return report("pose", body.error());
   const auto t_weights = std::chrono::steady_clock::now();
   auto posed_body = make_posed_body(*body, req->rig);  // checks the pose against the joint limits

@@ -141,8 +141,7 @@ int cmd_render(int argc, char** argv) {
     camera->fov_y_deg = *v;
   }
 
-  auto body = load_body(a.positional[0], terminal_progress("loading"));
-  end_progress();
+  auto body = load_body_with_progress(a.positional[0]);
   if (!body) return report("render", body.error());
   auto ctx = gpu::Context::create();
   if (!ctx) return report("render", ctx.error());

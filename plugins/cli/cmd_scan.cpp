@@ -100,8 +100,7 @@ int cmd_scan(int argc, char** argv) {
   }
   if (Status st = validate(at); !st) return report("scan", st.error());
 
-  auto body = load_body(a.positional[0], terminal_progress("loading"));
-  end_progress();
+  auto body = load_body_with_progress(a.positional[0]);
   if (!body) return report("scan", body.error());
   auto ctx = gpu::Context::create();
   if (!ctx) return report("scan", ctx.error());

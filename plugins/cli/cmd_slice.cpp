@@ -50,8 +50,7 @@ int cmd_slice(int argc, char** argv) {
   if (Status st = validate(d); !st) return report("slice", st.error());
   auto rig_request = parse_rig_options(*args, args->positional[0]);
   if (!rig_request) return report("slice", rig_request.error());
-  auto body = load_body(args->positional[0], terminal_progress("loading"));
-  end_progress();
+  auto body = load_body_with_progress(args->positional[0]);
   if (!body) return report("slice", body.error());
   PointMapFn map;
   std::optional<PosedBody> posed;

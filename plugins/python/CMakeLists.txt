@@ -3,9 +3,6 @@
 # `pip install --no-build-isolation <build>/python/pkg` gives a package that needs no SONOVOX_LIBRARY;
 # tests/python installs it offline into a venv and runs pytest (ctest). `pip install ./plugins/python` builds
 # the library itself instead (pyproject.toml: scikit-build-core over the top-level CMake project, SKBUILD).
-if(NOT TARGET libsonovox)
-  return()
-endif()
 set(SONOVOX_PYTHON_STAGE ${CMAKE_BINARY_DIR}/python/pkg CACHE INTERNAL "staged Python package")
 file(GLOB _py_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sonovox/*.py)
 set(_stamp ${CMAKE_BINARY_DIR}/python/pkg.stamp)

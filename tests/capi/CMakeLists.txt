@@ -1,9 +1,6 @@
 # Tests of the C ABI (libsonovox.so): C hosts compiled as C99 (own device; a host's own Vulkan device and
 # VkImage), bad arguments, the C++ engine API against the C ABI bit for bit, the header as C99/C++, the
 # exported symbols; and of `sonovox batch` (test_batch.py, needs the CLI).
-if(NOT TARGET libsonovox)
-  return()
-endif()
 set(_capi_c_flags -std=c99 -pedantic -Werror -Wall -Wextra -Wno-unused-function)
 
 foreach(t test_capi_host test_capi_bad_args test_capi_vulkan_host test_capi_rig)

@@ -1,8 +1,5 @@
 # test_gpu: Vulkan tests of engine/gpu (they run on lavapipe without a GPU) plus CPU-only tests of its
 # internals (tag [cpu]). Every Vulkan test runs with validation on and fails on any validation message.
-if(NOT TARGET Catch2::Catch2WithMain)
-  find_package(Catch2 3 REQUIRED)
-endif()
 include(Catch)
 
 get_filename_component(SONOVOX_GPU_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
@@ -29,10 +26,8 @@ catch_discover_tests(test_gpu DISCOVERY_MODE PRE_TEST TEST_PREFIX "gpu: "
 
 # test_gpu_nano: the NanoVDB grid sampled on the GPU against OpenVDB on the CPU. Apart from test_gpu
 # because it needs engine/volume (OpenVDB) and the engine shaders.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_nano_sample.cpp AND TARGET sonovox_volume AND TARGET sonovox_shaders)
-  add_executable(test_gpu_nano test_nano_sample.cpp)
-  target_include_directories(test_gpu_nano PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(test_gpu_nano PRIVATE sonovox_gpu sonovox_volume sonovox_shaders sonovox_test_common)
-  catch_discover_tests(test_gpu_nano DISCOVERY_MODE PRE_TEST TEST_PREFIX "gpu: "
-    PROPERTIES LABELS "gpu" TIMEOUT 600)
-endif()
+add_executable(test_gpu_nano test_nano_sample.cpp)
+target_include_directories(test_gpu_nano PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_gpu_nano PRIVATE sonovox_gpu sonovox_volume sonovox_shaders sonovox_test_common)
+catch_discover_tests(test_gpu_nano DISCOVERY_MODE PRE_TEST TEST_PREFIX "gpu: "
+  PROPERTIES LABELS "gpu" TIMEOUT 600)

@@ -39,6 +39,18 @@ check_tree() {
     fi
   done < <(find "$source_root/plugins/capi/include" "$source_root/engine/include" -name '*.h')
   [ "$missing" -eq 0 ] || fail "$missing public header(s) not installed under $prefix/include"
+  # The engine's headers stand on their own in the installed tree (what they include is installed too):
+  # one C++ file including the headers that pull in each stage's GPU structs, on the package's include path.
+  local tu
+  tu=$(mktemp --suffix=.cpp)
+  printf '#include <sonovox/%s>\n' gpu/gpu.h mesh/marching_cubes.h rig/weights.h rig/deformation.h rig/mapping.h \
+    render/mesh.h ultrasound/scanner.h session/scan_session.h > "$tu"
+  if ! c++ -std=c++20 -fsyntax-only -I"$prefix/include" -I"$prefix/include/sonovox/shared" "$tu" 2> "$tu.err"; then
+    head -20 "$tu.err" >&2
+    rm -f "$tu" "$tu.err"
+    fail "the installed engine headers do not compile on their own (first errors above)"
+  fi
+  rm -f "$tu" "$tu.err"
 
   # libsonovox.so -> libsonovox.so.MAJOR -> libsonovox.so.VERSION, soname libsonovox.so.MAJOR.
   local lib=$prefix/$libdir

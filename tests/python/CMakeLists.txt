@@ -1,8 +1,5 @@
 # pytest tests of the Python package: a venv (system site packages: Debian's numpy, setuptools, pytest) gets
 # the staged package by an offline `pip install --no-build-isolation --no-index`, then pytest runs in it.
-if(NOT TARGET python_package)
-  return()
-endif()
 # Debian's interpreter first: it is the one with python3-numpy/-pytest (a pyenv or other python3 on PATH
 # usually has neither).
 find_program(SONOVOX_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

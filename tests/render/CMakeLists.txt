@@ -1,9 +1,6 @@
 # Render tests: CPU tests of the display meshes and plane geometry (test_render_cpu) and Vulkan tests of
 # the 3D view (test_render: golden images on lavapipe, validation on, zero messages allowed).
 # The simulator's window test (Xvfb, test_sim_window.cpp) is part of test_render when sonovox-sim is built.
-if(NOT TARGET sonovox_render)
-  return()
-endif()
 get_filename_component(SONOVOX_RENDER_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 
 add_executable(test_render_cpu test_render_cpu.cpp)

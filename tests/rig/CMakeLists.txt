@@ -1,8 +1,5 @@
 # Rig tests: cpu_*.cpp -> test_rig (CPU only), gpu_*.cpp -> test_rig_gpu (Vulkan on lavapipe, validation on:
 # any validation message fails the test). Globbed so the subsystem's pieces can land one by one.
-if(NOT TARGET sonovox_rig)
-  return()
-endif()
 file(GLOB RIG_CPU_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpu_*.cpp)
 file(GLOB RIG_GPU_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gpu_*.cpp)
 set(RIG_TEST_INCLUDES ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tests/gpu ${CMAKE_SOURCE_DIR}/tests/ultrasound

@@ -1,9 +1,6 @@
 # The bad-input catalogue (issue 8): every kind of malformed file, argument and output place, each case
 # asserting the exact ErrorCode / CLI exit code, a message naming what and where, and that nothing was
 # left half-written. Regression tests for fuzz findings live here too (robust_fuzz_regressions.cpp).
-if(NOT TARGET sonovox_rig OR NOT TARGET sonovox_ultrasound)
-  return()
-endif()
 get_filename_component(SONOVOX_ROBUST_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 file(GLOB SONOVOX_ROBUST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/robust_*.cpp)
 add_executable(test_robust ${SONOVOX_ROBUST_SOURCES})

@@ -1,9 +1,6 @@
 # Ultrasound tests: CPU-only tests of the probe geometry and model internals (test_ultrasound_cpu) apart
 # from Vulkan tests of the image formation on purpose-made phantoms (test_ultrasound, on lavapipe).
 # Every Vulkan test runs with validation on and fails on any validation message.
-if(NOT TARGET sonovox_ultrasound)
-  return()
-endif()
 get_filename_component(SONOVOX_US_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 
 add_executable(test_ultrasound_cpu test_probe.cpp)

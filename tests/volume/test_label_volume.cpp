@@ -1,10 +1,12 @@
-// LabelVolume built from slices: sparse storage (tiles for uniform blocks), counts, bbox, errors.
+// LabelVolume built from slices: sparse storage (tiles for uniform blocks), counts, bbox, errors; the
+// OpenVDB-free leaf/tile views other stages walk.
 #include <cmath>
 
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
 
 #include "sonovox/volume/label_volume.h"
+#include "sonovox/volume/phantom.h"
 #include "volume/label_grid.h"
 
 using namespace sonovox;
@@ -48,7 +50,7 @@ TEST_CASE("from_slices stores exactly the labels it was given, with uniform bloc
   const uint64_t blocks_touched = 6 * 6 * 6;
   CHECK(v->leaf_count() < blocks_touched);
   uint64_t tiles = 0;
-  for (auto it = v->impl().grid->tree().cbeginValueOn(); it; ++it) tiles += it.isTileValue();
+  for (auto it = volume_internal::GridAccess::of(*v).grid->tree().cbeginValueOn(); it; ++it) tiles += it.isTileValue();
   CHECK(tiles > 0);
   CHECK(v->voxel_mm() == 0.5);
   CHECK(v->origin_mm() == glm::dvec3(10, 20, 30));
@@ -81,7 +83,80 @@ TEST_CASE("clone is a deep copy") {
   auto v = make_box();
   REQUIRE(v.ok());
   LabelVolume c = v->clone();
-  c.impl().grid->tree().setValueOn(openvdb::Coord(20, 20, 20), 136);
+  volume_internal::GridAccess::of(c).grid->tree().setValueOn(openvdb::Coord(20, 20, 20), 136);
   CHECK(v->label_at({20, 20, 20}) == 84);
   CHECK(c.label_at({20, 20, 20}) == 136);
+}
+
+namespace {
+// Per-label voxel counts from leaves() and tiles() alone, and a check of every view against label_at
+// (an independent path: OpenVDB's own point lookup). Tiles: their corners and a random inside voxel.
+std::array<uint64_t, 256> histogram_from_views(const LabelVolume& v, uint32_t seed) {
+  std::array<uint64_t, 256> hist{};
+  uint64_t state = seed;
+  auto next = [&](int n) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return int((state >> 33) % uint64_t(n));
+  };
+  for (const LabelLeafView& leaf : v.leaves()) {
+    REQUIRE((leaf.origin.x % 8 == 0 && leaf.origin.y % 8 == 0 && leaf.origin.z % 8 == 0));
+    for (int x = 0; x < 8; ++x)
+      for (int y = 0; y < 8; ++y)
+        for (int z = 0; z < 8; ++z) {
+          const uint8_t l = leaf.at(LabelLeafView::offset(x, y, z));
+          REQUIRE(int(l) == int(v.label_at(leaf.origin + glm::ivec3(x, y, z))));
+          if (l != 0) ++hist[l];
+        }
+  }
+  for (const LabelTileView& t : v.tiles()) {
+    REQUIRE((t.size == 8 || t.size == 128 || t.size == 4096));
+    const glm::ivec3 hi = t.min + (t.size - 1);
+    CHECK(int(v.label_at(t.min)) == int(t.label));
+    CHECK(int(v.label_at(hi)) == int(t.label));
+    CHECK(int(v.label_at(t.min + glm::ivec3(next(t.size), next(t.size), next(t.size)))) == int(t.label));
+    hist[t.label] += uint64_t(t.size) * uint64_t(t.size) * uint64_t(t.size);
+  }
+  return hist;
+}
+}  // namespace
+
+TEST_CASE("leaves() and tiles() hold every non-zero voxel once, as label_at reads it") {
+  auto box = make_box();
+  REQUIRE(box.ok());
+  CHECK(box->tiles().size() > 0);  // the uniform 8^3 blocks of muscle
+  CHECK(histogram_from_views(*box, 1) == box->label_histogram());
+  CHECK(box->leaves().size() == box->leaf_count());
+
+  // Real anatomy at a voxel size that does not divide the phantom's features (tiles and partial leaves).
+  PhantomDesc desc;
+  desc.voxel_mm = 7.3;
+  auto phantom = make_phantom(desc);
+  REQUIRE(phantom.ok());
+  const auto hist = histogram_from_views(*phantom, 2);
+  CHECK(hist == phantom->label_histogram());
+  uint64_t total = 0;
+  for (uint64_t c : hist) total += c;
+  CHECK(total == phantom->active_voxels());
+}
+
+TEST_CASE("Reader::at and leaf views read an inactive voxel as air, whatever value it stores") {
+  auto v = make_box();
+  REQUIRE(v.ok());
+  LabelVolume c = v->clone();
+  volume_internal::GridAccess::of(c).grid->tree().setValueOff(openvdb::Coord(20, 20, 20), 99);
+  LabelVolume::Reader reader(c);
+  CHECK(reader.at({20, 20, 20}) == 0);
+  CHECK(reader.at({21, 20, 20}) == 84);
+  bool seen = false;
+  for (const LabelLeafView& leaf : c.leaves()) {
+    const glm::ivec3 d = glm::ivec3(20, 20, 20) - leaf.origin;
+    if (d.x < 0 || d.y < 0 || d.z < 0 || d.x >= 8 || d.y >= 8 || d.z >= 8) continue;
+    const int off = LabelLeafView::offset(d.x, d.y, d.z);
+    CHECK(leaf.labels[off] == 99);
+    CHECK_FALSE(leaf.is_active(off));
+    CHECK(leaf.at(off) == 0);
+    CHECK_FALSE(leaf.all_active());
+    seen = true;
+  }
+  CHECK(seen);
 }

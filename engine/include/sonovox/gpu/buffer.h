@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 
 #include <vulkan/vulkan.h>
 
@@ -80,6 +81,9 @@ class Buffer {
  private:
   // The last step of create() and import_host(): the device address when asked for, the debug names.
   void finish(const Context& ctx, const BufferDesc& desc);
+  // The first step of both: the VkBuffer (usage from desc, `next` chained), this buffer's state around it.
+  Status create_handle(VkDevice device, VkDeviceSize size, const BufferDesc& desc, MemoryKind kind,
+                       const void* next, const std::string& what);
   struct State {
     DeviceRef device;
     VkBuffer buffer = VK_NULL_HANDLE;

@@ -1,6 +1,6 @@
 #pragma once
 // Meshes as the renderer sees them: a vertex buffer of positions + normals (RenderVertexGpu of
-// shaders/sonovox_shared.h: vec4 position_mm, vec4 normal) and a uint32 index buffer, triangles
+// shaders/render_shared.h: vec4 position_mm, vec4 normal) and a uint32 index buffer, triangles
 // counter-clockwise seen from outside. The renderer pulls vertices from the buffer as a storage
 // buffer, so any buffer with STORAGE usage in this layout draws directly (the rig's posed skin:
 // GpuSkinner::posed_vertices()); an index buffer without INDEX usage is copied once by the renderer.

@@ -13,7 +13,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
-#include "sonovox/gpu/shared.h"
+#include "sonovox/rig/rig_layout.h"
 #include "sonovox/result.h"
 #include "sonovox/rig/pose.h"
 #include "sonovox/rig/skeleton.h"
@@ -72,7 +72,7 @@ glm::dvec3 breath_offset(const BreathField& field, const glm::dvec3& q_mm);
 // thigh.L/R). InvalidArgument when they are needed and the joints are missing.
 Result<BreathField> make_breath_field(const Rig& rig, double amount);
 
-// The field for shaders/rig_breath.glsl (struct RigBreathGpu in shaders/sonovox_shared.h).
+// The field for shaders/rig_breath.glsl (struct RigBreathGpu in shaders/rig_shared.h).
 gpu::shader::RigBreathGpu to_gpu(const BreathField& field);
 
 }  // namespace sonovox

@@ -96,10 +96,11 @@ class RestMapper {
   const InverseOptions& options() const;
 
   struct Impl;
-  const Impl& impl() const { return *impl_; }
 
  private:
+  friend class RigPointMapping;  // uploads the per-joint segments (engine/rig/mapping_gpu.cpp)
   explicit RestMapper(std::unique_ptr<Impl> impl);
+  const Impl& impl() const { return *impl_; }
   std::unique_ptr<Impl> impl_;
 };
 

@@ -46,7 +46,7 @@ class GpuSkinner {
   // Records, submits and waits. Returns the GPU milliseconds of the dispatch (timestamps).
   Result<double> update(const Deformation& deformation, SkinningMethod method = SkinningMethod::LinearBlend);
 
-  // Posed vertices: SkinVertexGpu (shaders/sonovox_shared.h) per vertex; the index buffer is the mesh's.
+  // Posed vertices: SkinVertexGpu (shaders/rig_shared.h) per vertex; the index buffer is the mesh's.
   const gpu::Buffer& posed_vertices() const;
   const gpu::Buffer& indices() const;
   uint32_t vertex_count() const;

@@ -15,7 +15,7 @@
 
 #include <vector>
 
-#include "sonovox/gpu/shared.h"
+#include "sonovox/rig/rig_layout.h"
 #include "sonovox/result.h"
 #include "sonovox/rig/deformation.h"
 #include "sonovox/rig/skeleton.h"
@@ -62,7 +62,7 @@ class OwnershipField {
   std::unique_ptr<Impl> impl_;
 };
 
-// The per-joint table svx_rig_weights() and the skinning shaders read (shaders/sonovox_shared.h
+// The per-joint table svx_rig_weights() and the skinning shaders read (shaders/rig_shared.h
 // RigJointGpu): the field's blend geometry plus the deformation's skinning matrices, their inverses and
 // dual quaternions. deformation.skinning must have one matrix per joint of field.skeleton().
 std::vector<gpu::shader::RigJointGpu> rig_joint_table(const OwnershipField& field, const Deformation& deformation);

@@ -1,13 +1,14 @@
 #pragma once
 // LabelVolume: the body as a sparse OpenVDB grid of uint8 tissue labels (Tree4<uint8_t,5,4,3>),
 // background 0 = external air, voxel size and world transform in mm. Uniform 8^3 blocks are stored as
-// tiles. This header keeps OpenVDB out of its includers; engine code reaches the grid through
-// engine/volume/label_grid.h.
+// tiles. This header keeps OpenVDB out of its includers: other stages walk the storage through leaves() and
+// tiles() below; only engine/volume (engine/volume/label_grid.h) sees the OpenVDB grid.
 #include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -39,6 +40,39 @@ struct VolumeMetadata {
   std::string source;      // e.g. "AustinMan v2.6 PNG stack ../shared/austinman/1mm" or "phantom"
   std::string provenance;  // how it was made: program, version, date, parameters
 };
+
+// One leaf of the grid: an 8^3 block stored voxel by voxel. Offsets are OpenVDB's, x slowest:
+// offset(x, y, z) = x << 6 | y << 3 | z for leaf-local x, y, z in [0, 8). An inactive voxel is air (0).
+struct LabelLeafView {
+  glm::ivec3 origin{0};             // index of leaf-local voxel (0, 0, 0); a multiple of 8
+  const uint8_t* labels = nullptr;  // 512 labels by offset (inactive ones may hold anything)
+  const uint64_t* active = nullptr; // 8 words of the active mask, bit `offset`
+
+  static constexpr int offset(int x, int y, int z) { return (x << 6) | (y << 3) | z; }
+  bool is_active(int off) const { return ((active[off >> 6] >> (off & 63)) & 1u) != 0; }
+  uint8_t at(int off) const { return is_active(off) ? labels[off] : uint8_t(0); }
+  bool all_active() const {
+    for (int w = 0; w < 8; ++w)
+      if (active[w] != ~uint64_t(0)) return false;
+    return true;
+  }
+  bool none_active() const {
+    for (int w = 0; w < 8; ++w)
+      if (active[w] != 0) return false;
+    return true;
+  }
+};
+
+// An active tile: a uniform cube of `size`^3 voxels stored as one label (size 8, 128 or 4096 in this tree).
+struct LabelTileView {
+  glm::ivec3 min{0};  // its first voxel
+  int size = 0;
+  uint8_t label = 0;
+};
+
+namespace volume_internal {
+struct GridAccess;  // engine/volume/label_grid.h: the OpenVDB grid, for engine/volume and its tests
+}
 
 class LabelVolume {
  public:
@@ -77,7 +111,7 @@ class LabelVolume {
     explicit Reader(const LabelVolume& volume);
     Reader(Reader&&) noexcept;
     ~Reader();
-    uint8_t at(const glm::ivec3& ijk);  // 0 outside the grid's data
+    uint8_t at(const glm::ivec3& ijk);  // 0 outside the grid's data and where inactive
    private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
@@ -86,16 +120,21 @@ class LabelVolume {
   std::array<uint64_t, 256> label_histogram() const;      // active voxel count per label (0 unused)
   uint64_t memory_bytes() const;                          // the grid's own memory (OpenVDB memUsage)
   uint64_t leaf_count() const;
+  // The storage, for stages that walk it (meshing, the rig's fields): every leaf, and every active tile,
+  // each in the tree's order. Leaves and active tiles hold every non-zero voxel exactly once. The views
+  // point into the volume: valid while it lives and is not changed.
+  std::vector<LabelLeafView> leaves() const;
+  std::vector<LabelTileView> tiles() const;
 
   const TissueTable& tissues() const;
   void set_tissues(TissueTable table);
   const VolumeMetadata& metadata() const;
   void set_metadata(VolumeMetadata meta);
 
+ private:
+  friend struct volume_internal::GridAccess;
   Impl& impl() { return *impl_; }
   const Impl& impl() const { return *impl_; }
-
- private:
   std::unique_ptr<Impl> impl_;
 };
 

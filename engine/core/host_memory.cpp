@@ -1,17 +1,14 @@
-#pragma once
-// How much host memory an allocation may take: what the OS reports as available (Linux MemAvailable),
-// capped by this process's address-space limit. Loaders compare what a file or a size asks for with it and
-// refuse (ErrorCode::OutOfMemory) before allocating, instead of dying in std::bad_alloc or the OOM killer.
+// host_memory_available, format_gib (sonovox/host_memory.h).
+#include "sonovox/host_memory.h"
+
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include <cstdint>
 #include <cstdio>
-#include <cstring>
 
-namespace sonovox::core_internal {
+namespace sonovox {
 
-inline uint64_t host_memory_available() {
+uint64_t host_memory_available() {
   uint64_t avail = 0;
   if (FILE* f = std::fopen("/proc/meminfo", "r")) {
     char line[256];
@@ -35,9 +32,10 @@ inline uint64_t host_memory_available() {
   return avail == 0 ? UINT64_MAX : avail;
 }
 
-// "12.3 GiB" for messages.
-inline void format_gib(char (&out)[32], uint64_t bytes) {
+std::string format_gib(uint64_t bytes) {
+  char out[32];
   std::snprintf(out, sizeof out, "%.1f GiB", double(bytes) / double(1ull << 30));
+  return out;
 }
 
-}  // namespace sonovox::core_internal
+}  // namespace sonovox
