@@ -25,6 +25,6 @@ target_link_libraries(sonovox_volume
 target_include_directories(sonovox_volume PRIVATE ${NANOVDB_INCLUDE_DIR})
 
 # The stages above the volume, in build order (each links only the ones before it; docs/ARCHITECTURE.md).
-foreach(stage gpu mesh ultrasound rig session render)
+foreach(stage gpu mesh ultrasound rig session render training)
   add_subdirectory(${stage})
 endforeach()

@@ -12,6 +12,6 @@ target_compile_definitions(sonovox_test_common INTERFACE
 target_link_libraries(sonovox_test_common INTERFACE Catch2::Catch2WithMain)
 
 # One folder per stage, then the hosts' tests (C ABI, Python package, robustness, the installed tree and .deb).
-foreach(sub volume gpu cli mesh ultrasound rig render capi python robust install)
+foreach(sub volume gpu cli mesh ultrasound rig render capi python robust install training)
   add_subdirectory(${sub})
 endforeach()

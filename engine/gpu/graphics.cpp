@@ -92,19 +92,35 @@ Result<Image> create_attachment_image(const Context& ctx, const AttachmentDesc& 
   return Image::wrap(device, image, image_view, memory, idesc, Ownership::Owned);
 }
 
+namespace {
+
+// One attachment; the stencil is loaded like the depth and never stored.
+VkAttachmentDescription attachment(VkFormat format, VkSampleCountFlagBits samples, VkAttachmentLoadOp load,
+                                   VkAttachmentStoreOp store, VkImageLayout initial, VkImageLayout final_layout) {
+  VkAttachmentDescription a{};
+  a.format = format;
+  a.samples = samples;
+  a.loadOp = load;
+  a.storeOp = store;
+  a.stencilLoadOp = load == VK_ATTACHMENT_LOAD_OP_CLEAR ? load : VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  a.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  a.initialLayout = initial;
+  a.finalLayout = final_layout;
+  return a;
+}
+
+}  // namespace
+
 Result<RenderPass> create_render_pass(const Context& ctx, const RenderPassDesc& desc) {
   const bool msaa = desc.samples != VK_SAMPLE_COUNT_1_BIT;
   const bool depth = desc.depth_format != VK_FORMAT_UNDEFINED;
   std::vector<VkAttachmentDescription> atts;
-  VkAttachmentDescription color{};
-  color.format = desc.color_format;
-  color.samples = desc.samples;
-  color.loadOp = desc.clear_color ? VK_ATTACHMENT_LOAD_OP_CLEAR : VK_ATTACHMENT_LOAD_OP_LOAD;
-  color.storeOp = msaa ? VK_ATTACHMENT_STORE_OP_DONT_CARE : VK_ATTACHMENT_STORE_OP_STORE;
-  color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-  color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  color.initialLayout = msaa || desc.clear_color ? VK_IMAGE_LAYOUT_UNDEFINED : desc.initial_layout;
-  color.finalLayout = msaa ? VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL : desc.final_layout;
+  VkAttachmentDescription color = attachment(
+      desc.color_format, desc.samples, desc.clear_color ? VK_ATTACHMENT_LOAD_OP_CLEAR : VK_ATTACHMENT_LOAD_OP_LOAD,
+      msaa ? VK_ATTACHMENT_STORE_OP_DONT_CARE : VK_ATTACHMENT_STORE_OP_STORE,
+      msaa || desc.clear_color ? VK_IMAGE_LAYOUT_UNDEFINED : desc.initial_layout,
+      msaa ? VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL : desc.final_layout);
+  color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;  // a colour format has no stencil
   if (msaa && !desc.clear_color) {
     return fail(ErrorCode::InvalidArgument, "create_render_pass: a multisampled pass must clear its colour");
   }
@@ -112,29 +128,14 @@ Result<RenderPass> create_render_pass(const Context& ctx, const RenderPassDesc& 
   VkAttachmentReference color_ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
   VkAttachmentReference depth_ref{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
   if (depth) {
-    VkAttachmentDescription d{};
-    d.format = desc.depth_format;
-    d.samples = desc.samples;
-    d.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    d.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    d.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    d.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    d.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    d.finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
-    atts.push_back(d);
+    atts.push_back(attachment(desc.depth_format, desc.samples, VK_ATTACHMENT_LOAD_OP_CLEAR,
+                              VK_ATTACHMENT_STORE_OP_DONT_CARE, VK_IMAGE_LAYOUT_UNDEFINED,
+                              VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL));
   }
   VkAttachmentReference resolve_ref{uint32_t(atts.size()), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
   if (msaa) {
-    VkAttachmentDescription r{};
-    r.format = desc.color_format;
-    r.samples = VK_SAMPLE_COUNT_1_BIT;
-    r.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    r.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    r.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    r.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    r.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    r.finalLayout = desc.final_layout;
-    atts.push_back(r);
+    atts.push_back(attachment(desc.color_format, VK_SAMPLE_COUNT_1_BIT, VK_ATTACHMENT_LOAD_OP_DONT_CARE,
+                              VK_ATTACHMENT_STORE_OP_STORE, VK_IMAGE_LAYOUT_UNDEFINED, desc.final_layout));
   }
   VkSubpassDescription sub{};
   sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;

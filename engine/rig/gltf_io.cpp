@@ -188,28 +188,37 @@ Status read_joint_extras(const tinygltf::Node& node, int node_index, Joint& j) {
   return ok_status();
 }
 
+// The numeric fields of extras.sonovox_breathing, read and written through one table.
+constexpr std::pair<const char*, double BreathingDesc::*> kBreathingNumbers[] = {
+    {"period_s", &BreathingDesc::period_s},
+    {"chest_scale", &BreathingDesc::chest_scale},
+    {"organ_shift_mm", &BreathingDesc::organ_shift_mm},
+    {"chest_expansion_mm", &BreathingDesc::chest_expansion_mm},
+    {"diaphragm_z_mm", &BreathingDesc::diaphragm_z_mm},
+    {"pelvis_z_mm", &BreathingDesc::pelvis_z_mm},
+    {"top_z_mm", &BreathingDesc::top_z_mm},
+    {"trunk_center_x_mm", &BreathingDesc::trunk_center_x_mm},
+    {"trunk_center_y_mm", &BreathingDesc::trunk_center_y_mm},
+    {"trunk_half_depth_mm", &BreathingDesc::trunk_half_depth_mm},
+    {"trunk_half_width_mm", &BreathingDesc::trunk_half_width_mm}};
+
 Status read_breathing(const Value& extras, const std::string& where_skin, BreathingDesc& b) {
   if (!extras.IsObject() || !extras.Has("sonovox_breathing")) return ok_status();
   const Value& x = extras.Get("sonovox_breathing");
   const std::string where = where_skin + " extras.sonovox_breathing";
   if (!x.IsObject()) return fail(ErrorCode::InvalidArgument, where, ": expected an object");
-  const std::map<std::string, double*> numbers = {
-      {"period_s", &b.period_s}, {"chest_scale", &b.chest_scale}, {"organ_shift_mm", &b.organ_shift_mm},
-      {"chest_expansion_mm", &b.chest_expansion_mm}, {"diaphragm_z_mm", &b.diaphragm_z_mm},
-      {"pelvis_z_mm", &b.pelvis_z_mm}, {"top_z_mm", &b.top_z_mm}, {"trunk_center_x_mm", &b.trunk_center_x_mm},
-      {"trunk_center_y_mm", &b.trunk_center_y_mm}, {"trunk_half_depth_mm", &b.trunk_half_depth_mm},
-      {"trunk_half_width_mm", &b.trunk_half_width_mm}};
   for (const std::string& k : x.Keys()) {
     if (k == "chest_joint") {
       if (!x.Get(k).IsString()) return fail(ErrorCode::InvalidArgument, where, ".chest_joint: expected a string");
       b.chest_joint = x.Get(k).Get<std::string>();
       continue;
     }
-    auto it = numbers.find(k);
-    if (it == numbers.end()) return fail(ErrorCode::InvalidArgument, where, ": unknown key '", k, "'");
+    const auto* it = std::find_if(std::begin(kBreathingNumbers), std::end(kBreathingNumbers),
+                                  [&](const auto& f) { return k == f.first; });
+    if (it == std::end(kBreathingNumbers)) return fail(ErrorCode::InvalidArgument, where, ": unknown key '", k, "'");
     auto v = extra_number(x, k, where);
     if (!v) return v.error();
-    *it->second = *v;
+    b.*(it->second) = *v;
   }
   if (!(b.period_s > 0)) return fail(ErrorCode::InvalidArgument, where, ".period_s must be > 0");
   return ok_status();
@@ -218,17 +227,7 @@ Status read_breathing(const Value& extras, const std::string& where_skin, Breath
 Value breathing_value(const BreathingDesc& b) {
   Value::Object o;
   o["chest_joint"] = Value(b.chest_joint);
-  o["period_s"] = Value(b.period_s);
-  o["chest_scale"] = Value(b.chest_scale);
-  o["organ_shift_mm"] = Value(b.organ_shift_mm);
-  o["chest_expansion_mm"] = Value(b.chest_expansion_mm);
-  o["diaphragm_z_mm"] = Value(b.diaphragm_z_mm);
-  o["pelvis_z_mm"] = Value(b.pelvis_z_mm);
-  o["top_z_mm"] = Value(b.top_z_mm);
-  o["trunk_center_x_mm"] = Value(b.trunk_center_x_mm);
-  o["trunk_center_y_mm"] = Value(b.trunk_center_y_mm);
-  o["trunk_half_depth_mm"] = Value(b.trunk_half_depth_mm);
-  o["trunk_half_width_mm"] = Value(b.trunk_half_width_mm);
+  for (const auto& [name, field] : kBreathingNumbers) o[name] = Value(b.*field);
   return Value(Value::Object{{"sonovox_breathing", Value(o)}});
 }
 

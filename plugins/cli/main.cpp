@@ -13,6 +13,8 @@ void usage(std::ostream& os) {
         "  info BODY [--json]        voxel counts, labels, memory and load time of a body\n"
         "  info --gpu [--json]       the Vulkan device and driver sonovox would use\n"
         "  convert BODY OUT.vdb      write a body as a .vdb label grid\n"
+        "  landmarks BODY [--tissue NAME]... [--interface A:B]... [--json]\n"
+        "                            organs' pieces (centroid, axes, volume) and interfaces, from the labels\n"
         "  slice BODY --origin X,Y,Z --normal X,Y,Z --up X,Y,Z --size W,H --pixel-mm S --out L.png [--color C.png]\n"
         "                            label image of a plane in any orientation (nearest label per pixel)\n"
         "  mesh BODY --method mc|greedy|cubes [--skin | --all] --out MESH.glb|.ply\n"
@@ -45,6 +47,7 @@ int main(int argc, char** argv) {
   try {
     if (cmd == "info") return sonovox::cli::cmd_info(argc, argv);
     if (cmd == "convert") return sonovox::cli::cmd_convert(argc, argv);
+    if (cmd == "landmarks") return sonovox::cli::cmd_landmarks(argc, argv);
     if (cmd == "slice") return sonovox::cli::cmd_slice(argc, argv);
     if (cmd == "mesh") return sonovox::cli::cmd_mesh(argc, argv);
     if (cmd == "scan") return sonovox::cli::cmd_scan(argc, argv);
