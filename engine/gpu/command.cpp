@@ -17,9 +17,7 @@ Result<CommandPool> CommandPool::create(const Context& ctx, bool transient) {
   info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT |
                (transient ? VK_COMMAND_POOL_CREATE_TRANSIENT_BIT : 0);
   info.queueFamilyIndex = ctx.queue_family();
-  VkCommandPool pool = VK_NULL_HANDLE;
-  SVX_VK_TRY(vkCreateCommandPool(ctx.device(), &info, nullptr, &pool), "vkCreateCommandPool");
-  return wrap(ctx.device(), pool, Ownership::Owned);
+  return create_owned<CommandPool, VkCommandPool>(ctx.device(), vkCreateCommandPool, info, "vkCreateCommandPool");
 }
 
 CommandPool CommandPool::wrap(VkDevice device, VkCommandPool pool, Ownership ownership) {
@@ -53,9 +51,7 @@ Status CommandPool::reset() {
 Result<Fence> Fence::create(const Context& ctx, bool signaled) {
   VkFenceCreateInfo info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   info.flags = signaled ? VK_FENCE_CREATE_SIGNALED_BIT : 0;
-  VkFence fence = VK_NULL_HANDLE;
-  SVX_VK_TRY(vkCreateFence(ctx.device(), &info, nullptr, &fence), "vkCreateFence");
-  return wrap(ctx.device(), fence, Ownership::Owned);
+  return create_owned<Fence, VkFence>(ctx.device(), vkCreateFence, info, "vkCreateFence");
 }
 
 Fence Fence::wrap(VkDevice device, VkFence fence, Ownership ownership) {

@@ -4,6 +4,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include "sonovox/gpu/ownership.h"
 #include "sonovox/result.h"
 
 namespace sonovox::gpu {
@@ -31,3 +32,16 @@ uint32_t find_memory_type(const VkPhysicalDeviceMemoryProperties& props, uint32_
       return ::sonovox::gpu::vk_fail(svx_vk_result_, (what));         \
     }                                                                 \
   } while (0)
+
+namespace sonovox::gpu {
+
+// vkCreateX(device, &info, nullptr, &handle) checked (`what` names it in the error), the handle wrapped as an
+// Owned W (W::wrap(device, handle, Ownership::Owned)).
+template <class W, class Handle, class Info, class Create>
+Result<W> create_owned(VkDevice device, Create create, const Info& info, const char* what) {
+  Handle handle = VK_NULL_HANDLE;
+  SVX_VK_TRY(create(device, &info, nullptr, &handle), what);
+  return W::wrap(device, handle, Ownership::Owned);
+}
+
+}  // namespace sonovox::gpu
