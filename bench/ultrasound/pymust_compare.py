@@ -2,21 +2,29 @@
 """Speckle of sonovox against SIMUS (pymust, the Python port of MUST; a linear-acoustics RF simulator no one
 here wrote), issue 23.
 
-    bench/ultrasound/pymust_compare.py [--cli build/plugins/cli/sonovox] [--scatterers 3000]
+    bench/ultrasound/pymust_compare.py [--cli build/plugins/cli/sonovox] [--simus-mode focused|plane]
+        [--aperture-mm 12] [--focus-mm 45] [--sonovox-extra "ARGS"] [--no-sonovox]
 
-SIMUS: the L11-5v (7.6 MHz, pitch 0.30 mm, 128 elements), one plane wave, a random 2-D scatterer phantom
-(x +-6 mm, z 15-25 mm), delay-and-sum onto a 128 x 128 grid (x +-5 mm, z 16-24 mm). sonovox: a linear
-probe with the same frequency and line pitch, focused at 45 mm in the built-in phantom's liver (which lies
-34-60 mm deep in the liver view; 2048^2 image), compared in an 8 mm band about the focus. For both: the intensity autocorrelation FWHM along x and z (where
-it falls to 0.5), and the NCC of a lateral move of 0.1, 0.25, 0.5, 1 mm at the same place and after the
-best shift. The lateral resolution of the two differs by construction (SIMUS: receive-only focusing of
-one plane wave; sonovox: the probe's two-way Gaussian beam, lambda * focus / aperture), so the move
-curves are also given against the move in units of each one's lateral FWHM. Needs numpy, scipy, pillow,
-pymust (pip install numpy scipy pillow pymust). Prints JSON.
+SIMUS, --simus-mode focused (default): imaged like sonovox's linear probe. The L11-5v (7.6 MHz, pitch 0.30 mm)
+with an active sub-aperture of N = round(A / pitch) elements (A = --aperture-mm) centred on the line, transmit
+focused at (0, F) (F = --focus-mm), receive DAS with dynamic focusing on the same N elements along the line axis
+in F +- 2.5 mm; lines scanned by translating the scatterers by -k dx (dx = 0.05 mm, 121 lines); a random 2-D
+phantom (100 per mm^2, Gaussian amplitudes, F +- 4 mm; each line simulates the scatterers within +-4 mm of its
+axis). Also: a point scatterer at the focus (pulse-echo -6 dB fractional bandwidth of the RF, axial envelope
+FWHM, lateral PSF across the lines, against lambda F / A). --simus-mode plane: the older set-up, one plane
+wave, a 2-D phantom (x +-6 mm, z 15-25 mm, --scatterers), DAS onto 128 x 128 (x +-5 mm, z 16-24 mm): receive-only
+focusing, so its lateral width is not the probe's.
+sonovox: a linear probe with the same frequency and line pitch, focused at --focus-mm in the built-in phantom's
+liver (34-60 mm deep in the liver view; 2048^2 image), compared in an 8 mm band about the focus; --sonovox-extra
+appends CLI args to its probe args. For both: the intensity autocorrelation FWHM along x and z (where it falls
+to 0.5), and the NCC of a lateral move of 0.1, 0.25, 0.5, 1 mm at the same place and after the best shift;
+"in FWHM" = the move over each one's own lateral FWHM. Needs numpy, scipy, pillow, pymust (pip install numpy
+scipy pillow pymust). Prints JSON.
 """
 import argparse
 import json
 import os
+import shlex
 import subprocess
 import sys
 import tempfile
@@ -82,12 +90,176 @@ def simus(scatterers):
     return out
 
 
-def sonovox(cli, out_dir, fc_mhz, pitch_mm):
+def simus_focused(aperture_mm, focus_mm, density_mm2, line_pitch_mm, lines, window_mm, cut_mm, psf_lines):
+    """SIMUS imaging like sonovox's linear probe: a focused transmit on a sub-aperture of N = round(A / pitch)
+    elements (the L11-5v's other elements off: the simulated array is just those N), dynamic receive focusing on
+    the same N elements along the line axis, lines scanned by translating the scatterers by -k * dx."""
+    import logging
+    import pymust
+    from scipy.signal import hilbert
+    logging.disable(logging.WARNING)  # SIMUS warns of a frequency step > 1 (see simus_rf)
+    param = pymust.getparam("L11-5v")
+    param.fs = 4 * param.fc
+    param.c = 1540.0
+    c, fc = param.c, param.fc
+    lam_mm = c / fc * 1e3
+    n_el = int(round(aperture_mm / (param.pitch * 1e3)))
+    param.Nelements = n_el  # the active sub-aperture, centred on the line (x = 0)
+    a_eff_mm = n_el * param.pitch * 1e3
+    F = focus_mm * 1e-3
+    tx = pymust.txdelay(0.0, F, param)  # transmit focus at (0, F)
+    param.TXdelay = tx
+    param.fnumber = 0  # receive: all N elements, dynamic focusing (DAS) at every depth
+    dz_mm = lam_mm / 8
+    zi = (focus_mm + np.arange(-window_mm, window_mm + 1e-9, dz_mm)) * 1e-3
+    xi = np.zeros_like(zi)
+    zh_mm = window_mm + 1.5  # scatterers' depth range F +- zh
+    nt = int(np.ceil(param.fs * 2.5 * np.hypot(F + zh_mm * 1e-3, (cut_mm + a_eff_mm / 2) * 1e-3) / c))
+    t_rf = np.arange(nt) / param.fs
+    das = {}
+    # SIMUS picks its frequency step so that the RF from t = 0 to the farthest echo does not alias in time; every
+    # echo here lies in [t_a, t_b] (the phantom's depth band), so a step `step` times coarser still keeps them
+    # apart (period > 1.3 (t_b - t_a)): the RF is then rebuilt from SIMUS's spectrum over one period and read
+    # at t mod period (amplitude / step: SIMUS scales by its df). Checked against step 1 (3,000 scatterers, step 4):
+    # correlation 0.99999996.
+    far = np.hypot(F + zh_mm * 1e-3, (cut_mm + a_eff_mm / 2) * 1e-3)
+    _, tp = pymust.getpulse(param, 2)
+    t_a, t_b = 2 * (F - zh_mm * 1e-3) / c, 2 * far / c + tp[-1] + np.max(tx)
+    step = max(1, int(np.floor(2 * (2 * far / c + tp[-1] + np.max(tx)) / (1.3 * (t_b - t_a)))))
+
+    def simus_rf(x_mm, z_mm, amp):
+        opt = pymust.utils.Options()
+        opt.FrequencyStep = step
+        _, spec = pymust.simus(x_mm * 1e-3, z_mm * 1e-3, amp, tx, param, opt)
+        nf = int(np.ceil(param.fs / 2 / param.fc * (spec.shape[0] - 1)))
+        assert nf / param.fs > 1.2 * (t_b - t_a), "frequency step too coarse"
+        rf = np.fft.irfft(np.conj(spec), nf, axis=0)[np.arange(nt) % nf] / step
+        rf[(t_rf < t_a - 1e-6) | (t_rf > t_b + 1e-6)] = 0.0  # the other periods' copies
+        return rf
+
+    def beamform(rf):
+        iq = pymust.rf2iq(rf, param)
+        if "m" not in das:
+            das["m"] = pymust.dasmtx(iq, xi, zi, tx, param)
+        return np.abs(das["m"] @ iq.flatten(order="F"))
+
+    # The phantom: uniform random 2-D scatterers, Gaussian amplitudes, density_mm2 per mm^2.
+    rng = np.random.default_rng(1)
+    # x: every line's +-cut_mm window (line k sees the scatterers at x - k * dx within +-cut_mm of its axis;
+    # farther ones lie in the two-way side lobes beyond the 5th null and are left out of that line's call).
+    x0, x1 = -cut_mm - 0.1, (lines - 1) * line_pitch_mm + cut_mm + 0.1
+    n_sc = int(round(density_mm2 * (x1 - x0) * 2 * zh_mm))
+    xs = rng.uniform(x0, x1, n_sc)
+    zs = rng.uniform(focus_mm - zh_mm, focus_mm + zh_mm, n_sc)
+    rc = rng.standard_normal(n_sc)
+
+    def frame(offset_mm):
+        cols = []
+        for k in range(lines):
+            x = xs + offset_mm - k * line_pitch_mm
+            sel = np.abs(x) <= cut_mm
+            cols.append(beamform(simus_rf(x[sel], zs[sel], rc[sel])))
+        return np.stack(cols, axis=1)  # (depth, line)
+
+    t = time.time()
+    e0 = frame(0.0)
+    seconds = time.time() - t
+    per_line = float(np.mean([np.count_nonzero(np.abs(xs - k * line_pitch_mm) <= cut_mm) for k in range(lines)]))
+    out = {"mode": "focused", "fc_mhz": fc / 1e6, "pitch_mm": param.pitch * 1e3, "lambda_mm": round(lam_mm, 4),
+           "elements": n_el, "aperture_mm": round(a_eff_mm, 2), "focus_mm": focus_mm,
+           "lambda_f_over_a_mm": round(lam_mm * focus_mm / a_eff_mm, 4), "line_pitch_mm": line_pitch_mm,
+           "lines": lines, "window_mm": [focus_mm - window_mm, focus_mm + window_mm], "depth_step_mm": round(dz_mm, 4),
+           "scatterers_per_mm2": density_mm2, "scatterers_per_line": round(per_line), "line_cut_mm": cut_mm,
+           "frequency_step": step, "frame_seconds": round(seconds, 1)}
+    lat = half_width(e0, 1, line_pitch_mm)
+    ax = half_width(e0, 0, dz_mm)
+    out.update({"lateral_fwhm_mm": round(lat, 3), "axial_fwhm_mm": round(ax, 3),
+                "lateral_fwhm_in_lambda_f_over_a": round(lat / out["lambda_f_over_a_mm"], 3),
+                "scatterers_per_cell": round(density_mm2 * lat * ax, 1),
+                "envelope_mean": float(e0.mean()), "envelope_sd": float(e0.std()),
+                "mean_over_sd": round(float(e0.mean() / e0.std()), 2)})
+
+    # Lateral moves of the scatterers by d. Scanning by translation makes a move by a whole number m of line
+    # pitches exactly the same frame shifted by m lines: "moves" (d = 0.1 .. 1 mm, line pitch 0.05 mm) are that;
+    # "moves_offgrid" add r = 0.0137 mm, from a second simulated frame (scatterers moved by r) shifted by m lines.
+    mmax = int(round(1.0 / line_pitch_mm)) + 3
+    mask = np.zeros_like(e0, dtype=bool)
+    mask[:, mmax:lines - 3] = True
+    r = 0.0137
+    e_r = frame(r)
+    out["moves"], out["moves_offgrid"] = [], []
+    for d in (0.1, 0.25, 0.5, 1.0):
+        m = int(round(d / line_pitch_mm))
+        for key, src, dd in (("moves", e0, m * line_pitch_mm), ("moves_offgrid", e_r, m * line_pitch_mm + r)):
+            b = np.roll(src, m, axis=1)  # b[:, k] = src[:, k - m]: the scatterers moved by +dd seen from line k
+            out[key].append({"move_mm": round(dd, 4), "ncc": round(sm.ncc(e0, b, mask), 3),
+                             "ncc_aligned": round(sm.best_1d(e0, b, mask, -dd / line_pitch_mm, 1), 3)})
+
+    # One point scatterer at the focus: the pulse-echo RF spectrum (-6 dB fractional bandwidth), the envelope's
+    # axial FWHM (element at the centre, and after DAS along the line), and the lateral PSF across lines.
+    rf1 = simus_rf(np.array([0.0]), np.array([focus_mm]), np.array([1.0]))
+    e_c = rf1[:, n_el // 2]
+    nfft = 16 * len(e_c)
+    spec = np.abs(np.fft.rfft(e_c, nfft))
+    f = np.fft.rfftfreq(nfft, 1 / param.fs)
+    ip = int(np.argmax(spec))
+    above = spec >= spec[ip] / 2
+    lo, hi = ip, ip
+    while lo > 0 and above[lo - 1]:
+        lo -= 1
+    while hi < len(spec) - 1 and above[hi + 1]:
+        hi += 1
+
+    def edge(i0, i1):  # linear interpolation of the -6 dB crossing between bins i0 (above) and i1 (below)
+        v0, v1, h = spec[i0], spec[i1], spec[ip] / 2
+        return f[i0] + (f[i1] - f[i0]) * (v0 - h) / (v0 - v1)
+
+    f1, f2 = edge(lo, lo - 1), edge(hi, hi + 1)
+    env = np.abs(hilbert(e_c))
+
+    def fwhm_1d(v, step):
+        i = int(np.argmax(v))
+        h = v[i] / 2
+        a = i
+        while a > 0 and v[a - 1] >= h:
+            a -= 1
+        b = i
+        while b < len(v) - 1 and v[b + 1] >= h:
+            b += 1
+        if a == 0 or b == len(v) - 1:
+            return float("nan")  # the profile does not fall to half within the samples (--psf-lines too few)
+        left = a - 1 + (h - v[a - 1]) / (v[a] - v[a - 1])
+        right = b + (v[b] - h) / (v[b] - v[b + 1])
+        return (right - left) * step
+
+    pz = beamform(rf1)
+    out["point"] = {"centre_mhz": round((f1 + f2) / 2e6, 3), "peak_mhz": round(f[ip] / 1e6, 3),
+                    "bw6_mhz": [round(f1 / 1e6, 3), round(f2 / 1e6, 3)],
+                    "fractional_bandwidth": round((f2 - f1) / ((f1 + f2) / 2), 3),
+                    "fractional_bandwidth_over_fc": round((f2 - f1) / fc, 3),
+                    "param_bandwidth_pct": param.bandwidth,
+                    "axial_env_fwhm_mm_element": round(float(fwhm_1d(env, c / param.fs / 2 * 1e3)), 3),
+                    "axial_env_fwhm_mm_das": round(fwhm_1d(pz, dz_mm), 3)}
+    xk = (np.arange(psf_lines) - psf_lines // 2) * line_pitch_mm
+    prof = []
+    for x in xk:
+        prof.append(beamform(simus_rf(np.array([-x]), np.array([focus_mm]), np.array([1.0]))).max())
+    prof = np.array(prof)
+    lat_psf = fwhm_1d(prof, line_pitch_mm)
+    out["point"].update({"lateral_psf_amp_fwhm_mm": round(lat_psf, 3),
+                         "lateral_psf_amp_fwhm_in_lambda_f_over_a": round(lat_psf / out["lambda_f_over_a_mm"], 3),
+                         "lateral_psf_int_fwhm_mm": round(fwhm_1d(prof ** 2, line_pitch_mm), 3)})
+    out["total_seconds"] = round(time.time() - t, 1)
+    return out
+
+
+def sonovox(cli, out_dir, fc_mhz, pitch_mm, focus=45.0, extra=()):
     lines = 128
-    # The phantom's liver lies 34-60 mm below the skin in this view: focus there, window +-4 mm about it.
-    focus = 45.0
-    probe = ["--probe", "linear", "--frequency-mhz", f"{fc_mhz}", "--lines", str(lines), "--depth-mm", "60",
-             "--focal-depth-mm", str(focus), "--samples", "1024", "--image", "2048,2048"]
+    # The phantom's liver lies 34-60 mm below the skin in this view: focus there (--focus-mm, default 45), window
+    # +-4 mm about it. `extra`: more probe options (--sonovox-extra), appended last so they win.
+    probe = ["--probe", "linear", "--frequency-mhz", f"{fc_mhz}", "--lines", str(lines),
+             "--depth-mm", str(max(60.0, focus + 15.0)), "--focal-depth-mm", str(focus), "--samples", "1024",
+             "--image", "2048,2048", *extra]
     # The linear preset is 38 mm wide over 256 lines; 128 lines over it gives the L11-5v's 0.30 mm pitch.
     base = json.loads(subprocess.run([cli, "scan", "phantom", *probe, "--at", "250,-70,1150", "--beam", "-1,0,0",
                                       "--lateral", "0,0,1", "--snap-to-skin", "--out", os.path.join(out_dir, "s.png"),
@@ -113,7 +285,9 @@ def sonovox(cli, out_dir, fc_mhz, pitch_mm):
     ys, xs = np.nonzero(m)
     box = a[ys.min():ys.max() + 1, xs.min():xs.max() + 1]
     boxm = m[ys.min():ys.max() + 1, xs.min():xs.max() + 1]
-    out = {"pitch_mm": round(38.0 / (lines - 1), 3), "fc_mhz": fc_mhz, "mm_per_px": mmpx, "liver_px": int(m.sum()),
+    out = {"pitch_mm": round(38.0 / (lines - 1), 3), "fc_mhz": fc_mhz, "focus_mm": focus, "probe_args": probe,
+           "mm_per_px": mmpx, "liver_px": int(m.sum()),
+           "mean_over_sd": round(float(box[boxm].mean() / box[boxm].std()), 2),
            "lateral_fwhm_mm": round(half_width(np.where(boxm, box, box[boxm].mean()), 1, mmpx), 3),
            "axial_fwhm_mm": round(half_width(np.where(boxm, box, box[boxm].mean()), 0, mmpx), 3), "moves": []}
     for d in (0.1, 0.25, 0.5, 1.0):
@@ -125,20 +299,43 @@ def sonovox(cli, out_dir, fc_mhz, pitch_mm):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--cli", default="build/plugins/cli/sonovox")
-    ap.add_argument("--scatterers", type=int, default=3000)
+    ap.add_argument("--simus-mode", choices=("plane", "focused"), default="focused")
+    ap.add_argument("--scatterers", type=int, default=3000, help="plane: scatterers in the phantom")
+    ap.add_argument("--aperture-mm", type=float, default=12.0, help="focused: active aperture A (N = round(A / pitch))")
+    ap.add_argument("--focus-mm", type=float, default=45.0, help="focused: transmit focus F; sonovox's focal depth too")
+    ap.add_argument("--density", type=float, default=80.0, help="focused: scatterers per mm^2")
+    ap.add_argument("--line-pitch-mm", type=float, default=0.05, help="focused: line pitch dx")
+    ap.add_argument("--lines", type=int, default=81, help="focused: lines")
+    ap.add_argument("--window-mm", type=float, default=2.5, help="focused: depth window F +- this")
+    ap.add_argument("--line-cut-mm", type=float, default=4.0, help="focused: scatterers within +- this of a line")
+    ap.add_argument("--psf-lines", type=int, default=61, help="focused: lines across the point scatterer")
+    ap.add_argument("--sonovox-extra", default="",
+                    help='extra CLI args appended to sonovox\'s probe args; write --sonovox-extra="--aperture-mm 12"')
+    ap.add_argument("--no-sonovox", action="store_true", help="SIMUS only")
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     out_dir = a.out or tempfile.mkdtemp(prefix="pymust_compare_")
     os.makedirs(out_dir, exist_ok=True)
-    ref = simus(a.scatterers)
-    ours = sonovox(a.cli, out_dir, ref["fc_mhz"], ref["pitch_mm"])
-    res = {"simus": ref, "sonovox": ours}
-    for k in ("lateral_fwhm_mm", "axial_fwhm_mm"):
-        res[f"ratio_{k}"] = round(ours[k] / ref[k], 3)
+    if a.simus_mode == "plane":
+        ref = simus(a.scatterers)
+    else:
+        ref = simus_focused(a.aperture_mm, a.focus_mm, a.density, a.line_pitch_mm, a.lines, a.window_mm, a.line_cut_mm,
+                            a.psf_lines)
+    res = {"simus": ref}
+    if not a.no_sonovox:
+        t = time.time()
+        # The same aperture on both sides (sonovox's linear preset has 12 mm; --aperture-mm since 0.2).
+        extra = (["--aperture-mm", str(a.aperture_mm)] if a.simus_mode == "focused" else []) + shlex.split(a.sonovox_extra)
+        ours = sonovox(a.cli, out_dir, ref["fc_mhz"], ref["pitch_mm"], a.focus_mm, extra)
+        ours["seconds"] = round(time.time() - t, 1)
+        res["sonovox"] = ours
+        for k in ("lateral_fwhm_mm", "axial_fwhm_mm", "mean_over_sd"):
+            res[f"ratio_{k}"] = round(ours[k] / ref[k], 3)
     for who in ("simus", "sonovox"):
-        for mv in res[who]["moves"]:
-            mv["move_in_fwhm"] = round(mv["move_mm"] / res[who]["lateral_fwhm_mm"], 2)
-    print(json.dumps(res, indent=1))
+        for key in ("moves", "moves_offgrid"):
+            for mv in res.get(who, {}).get(key, []):
+                mv["move_in_fwhm"] = round(mv["move_mm"] / res[who]["lateral_fwhm_mm"], 2)
+    print(json.dumps(res, indent=1, default=float))
 
 
 if __name__ == "__main__":

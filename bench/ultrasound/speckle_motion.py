@@ -10,8 +10,9 @@ curves: the issue's liver view of the built-in phantom (convex, 180 mm; linear, 
   (log compression undone) with no alignment and after the best sub-pixel shift along the move (in-plane
   moves only); for breathing (probe still, phase 0.30 -> 0.31 and 0.50 -> 0.51, `--rig phantom`) the
   median over 64-px tiles of liver, kidney and spleen of the best local 2-D sub-pixel shift's NCC.
-austinman: breathing on AustinMan with its rig (--body, default ../shared/austinman/2mm), anterior liver view,
-  rest and arms_raised_90, 1024^2, 40-px tiles.
+austinman: AustinMan with its rig (--body, default ../shared/austinman/2mm; --rig, default austinman): anterior
+  liver view, right-flank kidney view, left-flank spleen view (AUSTINMAN_VIEWS); rest and arms_raised_90; breathing
+  0.30 -> 0.31 and 0.50 -> 0.51 and a 1 degree chest bend; 1024^2, 40-px tiles.
 cost: the two bench_scan binaries alternating, --rounds times each, their static and posed medians.
 Needs numpy, scipy and pillow (pip install numpy scipy pillow). Prints JSON.
 """
@@ -130,26 +131,65 @@ def curves(cli, out_dir):
     return res
 
 
-def austinman(cli, out_dir, body):
+# AustinMan views (convex, 180 mm, 1024^2; --snap-to-skin; the beam from the skin toward the organ's centroid from
+# `sonovox landmarks`, mm, +x anterior, +y left, +z superior). Liver: anterior. Kidney (right, centroid 311.5, 272.9,
+# 1247.4): right flank, beam +y, lateral along the kidney's long axis (-0.45, 0.16, 0.88) less its beam part, so the
+# view is its coronal long axis; +15 dB gain (a deep, hypoechoic organ: half its pixels are under the 60 dB floor at
+# 0 dB). Spleen (centroid 278.5, 435.9, 1331.0): left flank, beam -y, lateral along its long axis (0.45, 0.68, -0.57)
+# less the beam part; +10 dB. The rays from the centroids to those skin points cross no bone, lung or gas in the
+# centroid's axial slice (the sector's edges do: ribs, lung).
+AUSTINMAN_VIEWS = (
+    ("liver", ["--at", "400,269,1330", "--beam", "-1,0,0", "--lateral", "0,0,1"], ((LIVER, "liver"),)),
+    ("kidney", ["--at", "312,194,1247", "--beam", "0,1,0", "--lateral", "-0.455,0,0.891", "--gain-db", "15"],
+     ((KIDNEY, "kidney"),)),
+    ("spleen", ["--at", "278,491,1331", "--beam", "0,-1,0", "--lateral", "0.62,0,-0.785", "--gain-db", "10"],
+     ((SPLEEN, "spleen"),)),
+)
+POSE_JOINTS = {"rest": {}, "arms_raised_90": {"upper_arm.L": {"euler_deg": [90, 0, 0]},
+                                              "upper_arm.R": {"euler_deg": [-90, 0, 0]}}}
+
+
+def austinman(cli, out_dir, body, rig="austinman"):
+    """Per view, pose and step: the median over 40-px tiles of the organ (eroded 5 px) of the NCC after each tile's
+    best 2-D sub-pixel shift (ncc: as is, over the whole organ). Steps: breath 0.30 -> 0.31 and 0.50 -> 0.51 (probe
+    still), and the chest joint bent by 1 degree about its x axis at breath 0.30 (as tests/rig/gpu_speckle_motion.cpp
+    does for the phantom; pose files written to out_dir)."""
     rows = []
-    view = ["--probe", "convex", "--at", "400,269,1330", "--beam", "-1,0,0", "--lateral", "0,0,1", "--snap-to-skin",
-            "--depth-mm", "180", "--image", "1024,1024"]
+    common = ["--probe", "convex", "--snap-to-skin", "--depth-mm", "180", "--image", "1024,1024"]
+    bent = {}
+    for pose, joints in POSE_JOINTS.items():
+        path = os.path.join(out_dir, f"{pose}_chest1.json")
+        with open(path, "w") as f:
+            json.dump({"name": f"{pose}_chest1", "joints": {**joints, "chest": {"euler_deg": [1, 0, 0]}}}, f)
+        bent[pose] = path
 
-    def one(tag, pose, phase):
+    def one(tag, view, pose, phase):
         out, lab = os.path.join(out_dir, tag + ".png"), os.path.join(out_dir, tag + "_labels.png")
-        subprocess.run([cli, "scan", body, "--rig", "austinman", "--pose", pose, "--breath", f"{phase:.2f}", *view,
-                        "--out", out, "--labels", lab], check=True, capture_output=True)
+        j = json.loads(subprocess.run([cli, "scan", body, "--rig", rig, "--pose", pose, "--breath", f"{phase:.2f}",
+                                       *common, *view, "--out", out, "--labels", lab, "--json"],
+                                      check=True, capture_output=True, text=True).stdout)
         img = np.asarray(Image.open(out), dtype=np.float64)
-        return 10 ** ((img / 255.0 - 1.0) * 3.0), np.asarray(Image.open(lab))  # 60 dB
+        db = j["parameters"]["dynamic_range_db"]
+        return 10 ** ((img / 255.0 - 1.0) * db / 20.0), np.asarray(Image.open(lab)), img, j
 
-    for pose in ("rest", "arms_raised_90"):
-        for p0 in (0.30, 0.50):
-            a, la = one("am0", pose, p0)
-            b, _ = one("am1", pose, p0 + 0.01)
-            for label, name in ((LIVER, "liver"), (KIDNEY, "kidney"), (SPLEEN, "spleen")):
-                med, n = best_local(a, b, ndimage.binary_erosion(la == label, iterations=5), tile=40, reach=8)
-                rows.append({"pose": pose, "phase": f"{p0:.2f}->{p0 + 0.01:.2f}", "organ": name, "tiles": n,
-                             "ncc_local_aligned_median": None if n == 0 else round(med, 3)})
+    for vname, view, organs in AUSTINMAN_VIEWS:
+        for pose in POSE_JOINTS:
+            steps = [(f"breath {p0:.2f}->{p0 + 0.01:.2f}", pose, p0, pose, p0 + 0.01) for p0 in (0.30, 0.50)]
+            steps.append(("chest 0->1 deg (breath 0.30)", pose, 0.30, bent[pose], 0.30))
+            for si, (what, pose0, ph0, pose1, ph1) in enumerate(steps):
+                tag = f"{vname}_{pose}_{si}"
+                a, la, raw, ja = one(tag + "_a", view, pose0, ph0)
+                b, _, _, _ = one(tag + "_b", view, pose1, ph1)
+                for label, name in organs:
+                    m = ndimage.binary_erosion(la == label, iterations=5)
+                    med, n = best_local(a, b, m, tile=40, reach=8)
+                    rows.append({"view": vname, "pose": pose, "step": what, "organ": name, "organ_px": int(m.sum()),
+                                 "tiles": n, "ncc_local_aligned_median": None if n == 0 else round(med, 3),
+                                 "ncc": round(ncc(a, b, m), 3) if m.any() else None,
+                                 "floor_frac": round(float((raw[m] == 0).mean()), 3) if m.any() else None,
+                                 "sat_frac": round(float((raw[m] == 255).mean()), 3) if m.any() else None,
+                                 "probe_at": [round(v, 2) for v in ja["placement"]["position_mm"]],
+                                 "image": os.path.join(out_dir, tag + "_a.png")})
     return rows
 
 
@@ -179,6 +219,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("what", choices=("curves", "austinman", "cost"))
     ap.add_argument("--body", default="../shared/austinman/2mm")
+    ap.add_argument("--rig", default="austinman", help="austinman: the rig (a name or a .gltf)")
     ap.add_argument("--cli", default="build/plugins/cli/sonovox")
     ap.add_argument("--out", default=None)
     ap.add_argument("--before")
@@ -193,7 +234,7 @@ def main():
     elif a.what == "austinman":
         out_dir = a.out or tempfile.mkdtemp(prefix="speckle_austinman_")
         os.makedirs(out_dir, exist_ok=True)
-        print(json.dumps(austinman(a.cli, out_dir, a.body), indent=1))
+        print(json.dumps(austinman(a.cli, out_dir, a.body, a.rig), indent=1))
     else:
         if not a.before or not a.after:
             sys.exit("cost needs --before and --after (two bench_scan binaries)")

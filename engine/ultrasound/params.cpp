@@ -17,8 +17,11 @@ uint32_t physical_samples(const ProbeDesc& p) {
 
 double display_sample_mm(const ProbeDesc& p) { return p.depth_mm / p.samples; }
 
+// The two-way beam at the focus: a uniformly weighted aperture A focused at F gives sinc^2, whose -6 dB
+// width is 0.886 lambda F / A (e.g. Szabo, Diagnostic Ultrasound Imaging, 2nd ed., ch. 7; SIMUS's focused
+// L11-5v: 0.92, bench/ultrasound/pymust_compare.py); the Gaussian of that FWHM.
 double lateral_sigma0_mm(const ProbeDesc& p) {
-  const double fwhm = wavelength_mm(p) * p.focal_depth_mm / p.aperture_mm;
+  const double fwhm = 0.886 * wavelength_mm(p) * p.focal_depth_mm / p.aperture_mm;
   return fwhm / (2.0 * std::sqrt(2.0 * std::log(2.0)));
 }
 
@@ -27,7 +30,12 @@ double rayleigh_range_mm(const ProbeDesc& p) {
   return std::max(7.0 * wavelength_mm(p) * f_number * f_number, 1.0);
 }
 
-double axial_sigma_mm(const ProbeDesc& p) { return kAxialSigmaWavelengths * wavelength_mm(p); }
+// A Gaussian pulse-echo spectrum of -6 dB full width B f0 has sigma_f = B f0 / (2 sqrt(2 ln 2)); its
+// envelope's sigma in time is 1 / (2 pi sigma_f), in depth (two-way) c sigma_t / 2:
+// lambda sqrt(2 ln 2) / (2 pi B) = 0.1874 lambda / B (e.g. Szabo, Diagnostic Ultrasound Imaging, 2nd ed., ch. 3).
+double axial_sigma_mm(const ProbeDesc& p) {
+  return std::sqrt(2.0 * std::log(2.0)) / (2.0 * kPi * p.bandwidth) * wavelength_mm(p);
+}
 
 double lateral_sigma_mm(const ProbeDesc& p, double depth_mm) {
   const double dz = (depth_mm - p.focal_depth_mm) / rayleigh_range_mm(p);

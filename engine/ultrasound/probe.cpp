@@ -38,21 +38,25 @@ const char* to_string(ProbeType type) { return enum_name(kProbeTypes, type).data
 
 Result<ProbeType> parse_probe_type(std::string_view text) { return parse_enum(kProbeTypes, text, "probe type"); }
 
+// Bandwidths: the Gaussian pulse with the envelope FWHM of SIMUS's two-way pulse (pymust 0.1.9,
+// getpulse(getparam(name), 2): 0.334 mm at 3.57 MHz, 0.160 mm at 7.6 MHz, 0.464 mm at 2.72 MHz) for the
+// C5-2v, L11-5v and P4-2v, whose nominal pulse-echo bandwidths are 79, 77 and 74 % (Garcia, MUST).
 ProbeDesc probe_preset(ProbeType type) {
   ProbeDesc p;
   p.type = type;
   switch (type) {
     case ProbeType::Convex:  // abdominal curvilinear (e.g. a C5-2 class probe)
       p.radius_mm = 50.0; p.field_of_view_deg = 60.0; p.aperture_mm = 20.0;
-      p.depth_mm = 160.0; p.frequency_mhz = 3.5; p.focal_depth_mm = 70.0;
+      p.depth_mm = 160.0; p.frequency_mhz = 3.5; p.focal_depth_mm = 70.0; p.bandwidth = 0.57;
       break;
     case ProbeType::Linear:  // small parts / vascular (e.g. an L12-5 class probe at 7.5 MHz)
       p.width_mm = 38.0; p.aperture_mm = 12.0;
       p.depth_mm = 50.0; p.frequency_mhz = 7.5; p.focal_depth_mm = 20.0; p.slice_thickness_mm = 1.5;
+      p.bandwidth = 0.56;
       break;
     case ProbeType::Phased:  // cardiac sector (e.g. a P4-2 class probe)
       p.field_of_view_deg = 90.0; p.aperture_mm = 16.0;
-      p.depth_mm = 160.0; p.frequency_mhz = 2.5; p.focal_depth_mm = 80.0;
+      p.depth_mm = 160.0; p.frequency_mhz = 2.5; p.focal_depth_mm = 80.0; p.bandwidth = 0.54;
       break;
   }
   // TGC that compensates an average soft-tissue attenuation of 0.5 dB/cm/MHz (liver [A]) two-way.
@@ -71,6 +75,7 @@ Status validate(const ProbeDesc& p) {
   const R ranges[] = {
       {"depth_mm", p.depth_mm, 1.0, 400.0, "mm"},
       {"frequency_mhz", p.frequency_mhz, 0.5, 30.0, "MHz"},
+      {"bandwidth", p.bandwidth, 0.05, 2.0, "(fraction of the centre frequency)"},
       {"gain_db", p.gain_db, -120.0, 120.0, "dB"},
       {"dynamic_range_db", p.dynamic_range_db, 1.0, 200.0, "dB"},
       {"focal_depth_mm", p.focal_depth_mm, 0.1, 1000.0, "mm"},

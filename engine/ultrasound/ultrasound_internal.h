@@ -28,8 +28,6 @@ inline constexpr double kSpecularExponent = 2.0;
 inline constexpr double kGelImpedanceMrayl = 1.48;
 // Half window (samples) of the box-filtered impedance gradient giving interface normals.
 inline constexpr uint32_t kGradientHalfWindow = 2;
-// Axial PSF envelope sigma in wavelengths (a ~2.5-cycle two-way pulse: FWHM 1.18 lambda).
-inline constexpr double kAxialSigmaWavelengths = 0.5;
 // Tissue-fixed speckle (docs/ARCHITECTURE.md, "Speckle"): every sample gathers the rest-space scatterers
 // around it through a Gaussian pre-filter in the probe frame, wide enough that the sample grid resolves
 // it (so any move, not only whole sample spacings, moves the speckle continuously), narrower than the PSF;

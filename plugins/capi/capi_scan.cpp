@@ -1,5 +1,6 @@
 // C ABI: probes, placements, the simulator (scans into CPU buffers or a host VkImage), timings, slices.
 #include <chrono>
+#include <cstddef>
 #include <type_traits>
 
 #include "capi_internal.h"
@@ -9,6 +10,9 @@ namespace sg = sonovox::gpu;
 using namespace sonovox;
 
 namespace sonovox::capi_internal {
+
+// A 0.1 host's svx_probe_desc ends before `bandwidth` (added in 0.2): it still works, with the preset's.
+const size_t kProbeDescV1Size = offsetof(svx_probe_desc, bandwidth);
 
 svx_probe_desc from_probe(const ProbeDesc& p) {
   svx_probe_desc d{};
@@ -31,12 +35,14 @@ svx_probe_desc from_probe(const ProbeDesc& p) {
   d.seed = p.seed;
   d.image_width = p.image_width;
   d.image_height = p.image_height;
+  d.bandwidth = p.bandwidth;
   return d;
 }
 
 svx_status to_probe(svx_context* ctx, const char* fn, const svx_probe_desc* in, ProbeDesc& p) {
   svx_probe_desc d{};
-  if (svx_status st = read_desc(ctx, fn, "probe", in, from_probe(probe_preset(ProbeType::Convex)), d); st != SVX_OK) {
+  if (svx_status st = read_desc(ctx, fn, "probe", in, from_probe(probe_preset(ProbeType::Convex)), d, kProbeDescV1Size);
+      st != SVX_OK) {
     return st;
   }
   if (ci::enum_value(d.type) < SVX_PROBE_CONVEX || ci::enum_value(d.type) > SVX_PROBE_PHASED) {
@@ -44,6 +50,7 @@ svx_status to_probe(svx_context* ctx, const char* fn, const svx_probe_desc* in, 
                      std::string(fn) + ": probe->type " + std::to_string(ci::enum_value(d.type)) + " is not an svx_probe_type (0..2)");
   }
   p.type = static_cast<ProbeType>(int(d.type));
+  if (in->struct_size < sizeof(svx_probe_desc)) d.bandwidth = probe_preset(p.type).bandwidth;  // a 0.1 host
   p.radius_mm = d.radius_mm;
   p.field_of_view_deg = d.field_of_view_deg;
   p.width_mm = d.width_mm;
@@ -61,6 +68,7 @@ svx_status to_probe(svx_context* ctx, const char* fn, const svx_probe_desc* in, 
   p.seed = d.seed;
   p.image_width = d.image_width;
   p.image_height = d.image_height;
+  p.bandwidth = d.bandwidth;
   if (Status st = validate(p); !st) return set_error(ctx, st.error().code == ErrorCode::InvalidArgument
                                                                ? SVX_ERROR_INVALID_ARGUMENT : to_status(st.error().code),
                                                        std::string(fn) + ": probe: " + st.error().message);
@@ -279,7 +287,8 @@ SVX_API svx_status svx_probe_preset(svx_probe_type type, svx_probe_desc* desc) {
       return ci::set_error(nullptr, SVX_ERROR_INVALID_ARGUMENT,
                            std::string(fn) + ": type " + std::to_string(ci::enum_value(type)) + " is not an svx_probe_type (0..2)");
     }
-    return ci::write_out(nullptr, fn, "desc", desc, ci::from_probe(probe_preset(static_cast<ProbeType>(int(type)))));
+    return ci::write_out(nullptr, fn, "desc", desc, ci::from_probe(probe_preset(static_cast<ProbeType>(int(type)))),
+                         ci::kProbeDescV1Size);
   });
 }
 

@@ -62,7 +62,7 @@ json v3(const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); }
 json probe_json(const ProbeDesc& p) {
   return {{"type", to_string(p.type)}, {"radius_mm", p.radius_mm}, {"field_of_view_deg", p.field_of_view_deg},
           {"width_mm", p.width_mm}, {"aperture_mm", p.aperture_mm}, {"depth_mm", p.depth_mm},
-          {"frequency_mhz", p.frequency_mhz}, {"gain_db", p.gain_db}, {"tgc_db", p.tgc_db},
+          {"frequency_mhz", p.frequency_mhz}, {"bandwidth", p.bandwidth}, {"gain_db", p.gain_db}, {"tgc_db", p.tgc_db},
           {"dynamic_range_db", p.dynamic_range_db}, {"focal_depth_mm", p.focal_depth_mm}, {"lines", p.lines},
           {"samples", p.samples}, {"slice_thickness_mm", p.slice_thickness_mm},
           {"elevation_samples", p.elevation_samples}, {"seed", p.seed},
@@ -98,7 +98,7 @@ Status apply_probe_json(const json& j, ProbeDesc& p, const std::string& where) {
   struct D { const char* key; double* dst; };
   const D doubles[] = {{"radius_mm", &p.radius_mm}, {"field_of_view_deg", &p.field_of_view_deg},
                        {"width_mm", &p.width_mm}, {"aperture_mm", &p.aperture_mm}, {"depth_mm", &p.depth_mm},
-                       {"frequency_mhz", &p.frequency_mhz}, {"gain_db", &p.gain_db},
+                       {"frequency_mhz", &p.frequency_mhz}, {"bandwidth", &p.bandwidth}, {"gain_db", &p.gain_db},
                        {"dynamic_range_db", &p.dynamic_range_db}, {"focal_depth_mm", &p.focal_depth_mm},
                        {"slice_thickness_mm", &p.slice_thickness_mm}};
   struct U { const char* key; uint32_t* dst; };

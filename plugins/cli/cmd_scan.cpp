@@ -27,7 +27,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: sonovox scan BODY [--rig RIG --pose POSE --breath PHASE --breath-model organ|bone|none "
     "--mapping sphere|hull|inverse] --probe convex|linear|phased --at X,Y,Z --beam X,Y,Z --lateral X,Y,Z "
-    "[--snap-to-skin] [--depth-mm D --frequency-mhz F --gain-db G --tgc v1,...,v8 --dynamic-range-db R "
+    "[--snap-to-skin] [--depth-mm D --frequency-mhz F --bandwidth B --aperture-mm A --slice-thickness-mm T --gain-db G --tgc v1,...,v8 --dynamic-range-db R "
     "--focal-depth-mm Z --lines N --samples M --seed S --image W,H] --out us.png [--labels labels.png] "
     "[--envelope env.f32] [--json]";
 
@@ -37,6 +37,7 @@ nlohmann::json frame_json(const ProbeDesc& p, const UltrasoundFrame& f, const st
   j["probe"] = to_string(p.type);
   j["parameters"] = {{"depth_mm", p.depth_mm},
                      {"frequency_mhz", p.frequency_mhz},
+                     {"bandwidth", p.bandwidth},
                      {"gain_db", p.gain_db},
                      {"tgc_db", p.tgc_db},
                      {"dynamic_range_db", p.dynamic_range_db},
@@ -77,7 +78,8 @@ nlohmann::json frame_json(const ProbeDesc& p, const UltrasoundFrame& f, const st
 int cmd_scan(int argc, char** argv) {
   auto args = parse_args(argc, argv, 2, {"--snap-to-skin", "--json"},
                          {"--rig", "--pose", "--breath", "--breath-model", "--mapping", "--probe", "--at", "--beam", "--lateral",
-                          "--depth-mm", "--frequency-mhz", "--gain-db", "--tgc", "--dynamic-range-db",
+                          "--depth-mm", "--frequency-mhz", "--bandwidth", "--aperture-mm", "--slice-thickness-mm",
+                          "--gain-db", "--tgc", "--dynamic-range-db",
                           "--focal-depth-mm", "--lines", "--samples", "--seed", "--image", "--out", "--labels",
                           "--mask", "--envelope"});
   if (!args) return report("scan", args.error());

@@ -3,6 +3,7 @@ namespace sonovox::cli {
 int cmd_info(int argc, char** argv);     // sonovox info BODY [--json] | info --gpu [--json]
 int cmd_convert(int argc, char** argv);  // sonovox convert BODY OUT.vdb
 int cmd_landmarks(int argc, char** argv);  // sonovox landmarks BODY [--tissue T]... [--interface A:B]... [--json]
+int cmd_exercise(int argc, char** argv);  // sonovox exercise list [BODY] | score BODY --exercise ID --at …
 int cmd_slice(int argc, char** argv);    // sonovox slice BODY --origin … --out labels.png
 int gpu_info_command(bool json);
 int cmd_mesh(int argc, char** argv);     // sonovox mesh … (plugins/cli/cmd_mesh.cpp, engine/mesh)

@@ -15,6 +15,9 @@ void usage(std::ostream& os) {
         "  convert BODY OUT.vdb      write a body as a .vdb label grid\n"
         "  landmarks BODY [--tissue NAME]... [--interface A:B]... [--json]\n"
         "                            organs' pieces (centroid, axes, volume) and interfaces, from the labels\n"
+        "  exercise list [BODY] [--json]   the shipped exercises (standard views); with BODY, their targets on it\n"
+        "  exercise score BODY --exercise ID --at X,Y,Z --beam X,Y,Z --lateral X,Y,Z [--snap-to-skin] [--json]\n"
+        "                            how well a probe placement shows an exercise's target plane (0..100)\n"
         "  slice BODY --origin X,Y,Z --normal X,Y,Z --up X,Y,Z --size W,H --pixel-mm S --out L.png [--color C.png]\n"
         "                            label image of a plane in any orientation (nearest label per pixel)\n"
         "  mesh BODY --method mc|greedy|cubes [--skin | --all] --out MESH.glb|.ply\n"
@@ -48,6 +51,7 @@ int main(int argc, char** argv) {
     if (cmd == "info") return sonovox::cli::cmd_info(argc, argv);
     if (cmd == "convert") return sonovox::cli::cmd_convert(argc, argv);
     if (cmd == "landmarks") return sonovox::cli::cmd_landmarks(argc, argv);
+    if (cmd == "exercise") return sonovox::cli::cmd_exercise(argc, argv);
     if (cmd == "slice") return sonovox::cli::cmd_slice(argc, argv);
     if (cmd == "mesh") return sonovox::cli::cmd_mesh(argc, argv);
     if (cmd == "scan") return sonovox::cli::cmd_scan(argc, argv);

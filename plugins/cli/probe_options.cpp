@@ -7,9 +7,10 @@
 namespace sonovox::cli {
 
 const std::vector<std::string>& probe_option_names() {
-  static const std::vector<std::string> names = {"--probe", "--at", "--beam", "--lateral", "--depth-mm",
-                                                 "--frequency-mhz", "--gain-db", "--tgc", "--dynamic-range-db",
-                                                 "--focal-depth-mm", "--lines", "--samples", "--seed", "--image"};
+  static const std::vector<std::string> names = {
+      "--probe", "--at", "--beam", "--lateral", "--depth-mm", "--frequency-mhz", "--bandwidth", "--aperture-mm",
+      "--slice-thickness-mm", "--gain-db", "--tgc", "--dynamic-range-db", "--focal-depth-mm", "--lines",
+      "--samples", "--seed", "--image"};
   return names;
 }
 
@@ -41,8 +42,9 @@ Status parse_tgc(const std::string& text, std::array<double, 8>& out) {
 Status apply_probe_options(const Args& a, ProbeDesc& p) {
   struct Num { const char* name; double* dst; };
   for (const Num& o : {Num{"--depth-mm", &p.depth_mm}, Num{"--frequency-mhz", &p.frequency_mhz},
-                       Num{"--gain-db", &p.gain_db}, Num{"--dynamic-range-db", &p.dynamic_range_db},
-                       Num{"--focal-depth-mm", &p.focal_depth_mm}}) {
+                       Num{"--bandwidth", &p.bandwidth}, Num{"--aperture-mm", &p.aperture_mm},
+                       Num{"--slice-thickness-mm", &p.slice_thickness_mm}, Num{"--gain-db", &p.gain_db},
+                       Num{"--dynamic-range-db", &p.dynamic_range_db}, Num{"--focal-depth-mm", &p.focal_depth_mm}}) {
     if (const std::string* s = a.value(o.name)) {
       auto v = parse_number(o.name, *s);
       if (!v) return v.error();

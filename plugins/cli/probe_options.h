@@ -1,7 +1,7 @@
 #pragma once
 // Probe options shared by `sonovox scan`, `render` and `sim`: the probe type and its imaging parameters
-// (--probe --depth-mm --frequency-mhz --gain-db --tgc --dynamic-range-db --focal-depth-mm --lines
-// --samples --seed --image) and its placement (--at --beam --lateral).
+// (--probe --depth-mm --frequency-mhz --bandwidth --aperture-mm --slice-thickness-mm --gain-db --tgc
+// --dynamic-range-db --focal-depth-mm --lines --samples --seed --image) and its placement (--at --beam --lateral).
 #include <array>
 #include <cstdint>
 #include <string>

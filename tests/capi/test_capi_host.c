@@ -3,6 +3,7 @@
  * context -> body -> simulator -> scan the liver view into CPU buffers -> check the image is a real B-mode
  * fan with speckle -> same seed, same image; other seed, other speckle -> timings -> slice -> teardown. */
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #include "capi_test.h"
@@ -114,6 +115,28 @@ int main(void) {
   }
   CHECK(diff_same == 0);
   CHECK(diff_other > liver_n / 2);
+
+  /* A 0.1 host's probe struct (it ends before `bandwidth`) is read with the preset's bandwidth: the same
+   * image as the full struct; a narrower bandwidth (a longer pulse) changes the speckle. */
+  probe.seed = 7;
+  {
+    svx_probe_desc old = probe;
+    size_t diff_old = 0, diff_bw = 0;
+    old.struct_size = (uint32_t)offsetof(svx_probe_desc, bandwidth);
+    old.bandwidth = 123.0; /* outside the struct it declares: must not be read */
+    out.image = other;
+    REQUIRE_OK(ctx, svx_simulator_scan(sim, &old, &at, &out));
+    for (i = 0; i < px; ++i) diff_old += other[i] != image[i];
+    CHECK(diff_old == 0);
+    old = probe;
+    old.bandwidth = 0.5 * probe.bandwidth;
+    REQUIRE_OK(ctx, svx_simulator_scan(sim, &old, &at, &out));
+    for (i = 0; i < px; ++i) diff_bw += mask[i] && labels[i] == kLiver && other[i] != image[i];
+    CHECK(diff_bw > liver_n / 2);
+    old.bandwidth = 0.0;
+    CHECK(svx_simulator_scan(sim, &old, &at, &out) == SVX_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(svx_last_error(ctx), "bandwidth") != NULL);
+  }
 
   /* Per-stage timings: the GPU stages and the host's wall time. */
   REQUIRE_OK(ctx, svx_simulator_stage_count(sim, &stages));

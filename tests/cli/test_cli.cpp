@@ -115,3 +115,56 @@ TEST_CASE("info --gpu reports the device and driver") {
   CHECK(j["selected"].contains("driver_name"));
   CHECK(j["devices"].size() >= 1);
 }
+
+TEST_CASE("landmarks: the kidneys as two pieces in JSON; a bad tissue or pair exits 2 naming it") {
+  auto r = run_command(cli() + " landmarks phantom:4 --tissue Kidney --interface Liver:Kidney --json");
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["tissues"].size() == 1);
+  const auto& pieces = j["tissues"][0]["components"];
+  REQUIRE(pieces.size() == 2);
+  // One kidney on each side of the midline (+y is the body's left).
+  CHECK(pieces[0]["centroid_mm"][1].get<double>() * pieces[1]["centroid_mm"][1].get<double>() < 0.0);
+  REQUIRE(j["interfaces"].size() == 1);
+  CHECK(j["interfaces"][0]["area_mm2"].get<double>() > 0.0);
+  auto bad = run_command(cli() + " landmarks phantom:8 --tissue Kidny 2>&1");
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.out, ContainsSubstring("--tissue 'Kidny'"));
+  auto pair = run_command(cli() + " landmarks phantom:8 --interface LiverKidney 2>&1");
+  CHECK(pair.exit_code == 2);
+  CHECK_THAT(pair.out, ContainsSubstring("--interface 'LiverKidney'"));
+}
+
+TEST_CASE("exercise list resolves every shipped view on the phantom; score reports the components; bad input exits non-zero") {
+  auto r = run_command(cli() + " exercise list phantom:4 --json");
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["exercises"].size() >= 10);
+  for (const auto& e : j["exercises"]) {
+    INFO(e.dump());
+    CHECK(e.contains("target"));
+  }
+  // The right kidney's long axis from the right flank: the ideal plane scores near 100, a 90 degree turn
+  // about the beam (the transverse plane) near 0.
+  const auto& t = j["exercises"][7];
+  REQUIRE(t["id"] == "kidney_right_long");
+  const auto c = t["target"]["centre_mm"];
+  const std::string at = std::to_string(c[0].get<double>()) + "," + std::to_string(c[1].get<double>() - 150.0) + "," +
+                         std::to_string(c[2].get<double>());
+  auto score = [&](const std::string& lateral) {
+    auto s = run_command(cli() + " exercise score phantom:4 --exercise kidney_right_long --at " + at +
+                         " --beam 0,1,0 --lateral " + lateral + " --snap-to-skin --json");
+    REQUIRE(s.exit_code == 0);
+    return nlohmann::json::parse(s.out);
+  };
+  const auto good = score("0,0,-1"), turned = score("1,0,0");
+  CHECK(good["components"]["plane_angle_deg"].get<double>() < 30.0);
+  CHECK(good["score"].get<double>() > turned["score"].get<double>() + 30.0);
+  CHECK(turned["components"]["plane_angle_deg"].get<double>() > 60.0);
+  auto unknown = run_command(cli() + " exercise score phantom:8 --exercise no_such --at 0,0,0 --beam 1,0,0 --lateral 0,1,0 2>&1");
+  CHECK(unknown.exit_code == 3);  // not found, like a missing body
+  CHECK_THAT(unknown.out, ContainsSubstring("no exercise 'no_such'"));
+  auto sub = run_command(cli() + " exercise frobnicate 2>&1");
+  CHECK(sub.exit_code == 2);
+  CHECK_THAT(sub.out, ContainsSubstring("unknown subcommand 'frobnicate'"));
+}

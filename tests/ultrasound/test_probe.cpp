@@ -31,6 +31,8 @@ TEST_CASE("unknown probe types and out-of-range parameters are refused with the 
       {"depth_mm", [](ProbeDesc& p) { p.depth_mm = -5; }},
       {"depth_mm", [](ProbeDesc& p) { p.depth_mm = std::numeric_limits<double>::quiet_NaN(); }},
       {"frequency_mhz", [](ProbeDesc& p) { p.frequency_mhz = std::numeric_limits<double>::infinity(); }},
+      {"bandwidth", [](ProbeDesc& p) { p.bandwidth = 0; }},
+      {"bandwidth", [](ProbeDesc& p) { p.bandwidth = std::numeric_limits<double>::quiet_NaN(); }},
       {"lines", [](ProbeDesc& p) { p.lines = 5000; }},
       {"lines", [](ProbeDesc& p) { p.lines = 1; }},
       {"lines x samples", [](ProbeDesc& p) { p.lines = 1024; p.samples = 4096; }},
@@ -138,7 +140,10 @@ TEST_CASE("PSF model: a peak-normalised axial pulse that shortens with frequency
   const double diffuse_sigma = dz4 / std::sqrt(-2.0 * std::log(std::hypot(double(d1.z), double(d1.w))));
   const double pre = usi::speckle_model(p).axial_sigma_mm;
   CHECK(pre > 0.0);
-  CHECK(std::hypot(diffuse_sigma, pre) == Catch::Approx(0.5 * 1.54 / 4.0).epsilon(1e-3));
+  // The pulse: a Gaussian whose pulse-echo spectrum is `bandwidth` x f0 wide at -6 dB (sigma_f = B f0 /
+  // 2.3548), i.e. an envelope sigma of c / (4 pi sigma_f) in depth.
+  const double sigma_f = p.bandwidth * 4.0 / (2.0 * std::sqrt(2.0 * std::log(2.0)));
+  CHECK(std::hypot(diffuse_sigma, pre) == Catch::Approx(1.54 / (4.0 * 3.14159265358979 * sigma_f)).epsilon(1e-3));
   // Its input is correlated over the pre-filter's width, so its scale is below the white-noise one.
   double energy = 0;
   for (auto t : k4.taps) energy += double(t.z) * t.z + double(t.w) * t.w;
@@ -151,6 +156,6 @@ TEST_CASE("PSF model: a peak-normalised axial pulse that shortens with frequency
   p.frequency_mhz = 5.0;
   p.focal_depth_mm = 30;
   p.aperture_mm = 10;
-  CHECK(usi::lateral_sigma0_mm(p) * 2.3548 == Catch::Approx(1.54 / 5.0 * 3.0).epsilon(1e-3));
+  CHECK(usi::lateral_sigma0_mm(p) * 2.3548 == Catch::Approx(0.886 * 1.54 / 5.0 * 3.0).epsilon(1e-3));  // sinc^2's -6 dB
   CHECK(usi::physical_samples(p) > p.samples);
 }

@@ -185,20 +185,34 @@ TEST_CASE("an elevational move decorrelates the speckle as the slice predicts: >
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }
 
-TEST_CASE("the speckle has the PSF's size: intensity autocorrelation FWHM = the beam's lateral FWHM and the pulse's axial FWHM (within 25 %)", "[vulkan]") {
+TEST_CASE("the speckle has the PSF's size: intensity autocorrelation FWHM = the beam's lateral FWHM and the pulse's axial FWHM (within 25 %), for a narrow and a wide bandwidth", "[vulkan]") {
   auto ctx = gpu::test::make_test_context();
   auto scanner = SVX_REQUIRE_OK(Scanner::create(ctx, soft_block(30, 10)));
-  ProbeDesc p = linear_probe(40, 384, 40, 1024, 6.0);
-  p.focal_depth_mm = 20;
-  const UltrasoundFrame f = require_scan(scanner, p, top_placement(0.013));
-  const double spacing = p.width_mm / (p.lines - 1), dz = p.depth_mm / p.samples;
-  const uint32_t s0 = sample_at(p, 17), s1 = sample_at(p, 23);
-  const double lateral_fwhm = 2.0 * half_lag(f, 30, p.lines - 31, s0, s1, true) * spacing;
-  const double axial_fwhm = 2.0 * half_lag(f, 30, p.lines - 31, s0, s1, false) * dz;
-  const double beam_fwhm = 2.3548 * usi::lateral_sigma_mm(p, 20.0), pulse_fwhm = 2.3548 * usi::axial_sigma_mm(p);
-  INFO("lateral speckle FWHM " << lateral_fwhm << " mm vs beam " << beam_fwhm << " mm; axial " << axial_fwhm
-                               << " mm vs pulse " << pulse_fwhm << " mm");
-  CHECK(std::abs(lateral_fwhm / beam_fwhm - 1.0) <= 0.25);
-  CHECK(std::abs(axial_fwhm / pulse_fwhm - 1.0) <= 0.25);
+  double axial[2] = {0, 0};
+  const double bandwidths[2] = {0.4, 0.8};
+  for (int k = 0; k < 2; ++k) {
+    ProbeDesc p = linear_probe(40, 384, 40, 1024, 6.0);
+    p.focal_depth_mm = 20;
+    p.bandwidth = bandwidths[k];
+    const UltrasoundFrame f = require_scan(scanner, p, top_placement(0.013));
+    const double spacing = p.width_mm / (p.lines - 1), dz = p.depth_mm / p.samples;
+    const uint32_t s0 = sample_at(p, 17), s1 = sample_at(p, 23);
+    const double lateral_fwhm = 2.0 * half_lag(f, 30, p.lines - 31, s0, s1, true) * spacing;
+    axial[k] = 2.0 * half_lag(f, 30, p.lines - 31, s0, s1, false) * dz;
+    // Theory, not the model's code: the two-way beam FWHM at the focus of a uniformly weighted aperture,
+    // 0.886 lambda F / A (sinc^2's -6 dB width); a Gaussian pulse whose
+    // pulse-echo spectrum is B f0 wide at -6 dB has the envelope FWHM 2 sqrt(2 ln 2) c / (4 pi sigma_f),
+    // sigma_f = B f0 / (2 sqrt(2 ln 2)), i.e. 4 ln 2 lambda / (2 pi B); intensity autocorrelation of fully
+    // developed speckle = |PSF|^2's autocorrelation: the same FWHM as the amplitude PSF.
+    const double lambda = 1.540 / p.frequency_mhz;
+    const double beam_fwhm = 0.886 * lambda * p.focal_depth_mm / p.aperture_mm;
+    const double pulse_fwhm = 4.0 * std::log(2.0) * lambda / (2.0 * 3.14159265358979 * p.bandwidth);
+    INFO("bandwidth " << p.bandwidth << ": lateral speckle FWHM " << lateral_fwhm << " mm vs beam " << beam_fwhm
+                      << " mm; axial " << axial[k] << " mm vs pulse " << pulse_fwhm << " mm");
+    CHECK(std::abs(lateral_fwhm / beam_fwhm - 1.0) <= 0.25);
+    CHECK(std::abs(axial[k] / pulse_fwhm - 1.0) <= 0.25);
+  }
+  // Twice the bandwidth, half the axial speckle (within 25 %).
+  CHECK(std::abs(axial[0] / axial[1] / 2.0 - 1.0) <= 0.25);
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }

@@ -42,7 +42,7 @@ class ProbeDesc(C.Structure):
                 ("tgc_db", C.c_double * 8), ("dynamic_range_db", C.c_double), ("focal_depth_mm", C.c_double),
                 ("slice_thickness_mm", C.c_double), ("lines", C.c_uint32), ("samples", C.c_uint32),
                 ("elevation_samples", C.c_uint32), ("seed", C.c_uint32), ("image_width", C.c_uint32),
-                ("image_height", C.c_uint32)]
+                ("image_height", C.c_uint32), ("bandwidth", C.c_double)]
 
 
 class Placement(C.Structure):
@@ -157,5 +157,5 @@ def check(status, ctx=None):
 
 
 def version():
-    """The library's version string, e.g. "0.1.0"."""
+    """The library's version string, e.g. "0.2.0"."""
     return lib().svx_version_string().decode()

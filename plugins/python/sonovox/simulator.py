@@ -216,7 +216,7 @@ class Simulator:
         """One B-mode frame -> (image, labels, envelope) as numpy arrays.
 
         probe: None (convex preset, 180 mm deep) or a dict: "type" ("convex" | "linear" | "phased") and any
-        ProbeDesc field (depth_mm, frequency_mhz, gain_db, tgc_db[8], dynamic_range_db, focal_depth_mm,
+        ProbeDesc field (depth_mm, frequency_mhz, bandwidth, gain_db, tgc_db[8], dynamic_range_db, focal_depth_mm,
         lines, samples, seed, image_width, image_height or image_size=(w, h), ...).
         placement: None (DEFAULT_PLACEMENT: on the skin over the liver) or a dict with position_mm, beam,
         lateral (posed-space mm) and snap_to_skin.

@@ -39,10 +39,13 @@ struct ProbeDesc {
   double radius_mm = 50.0;
   double field_of_view_deg = 60.0;
   double width_mm = 38.0;
-  double aperture_mm = 20.0;        // active aperture: sets the lateral beam width (lambda * focus / aperture)
+  double aperture_mm = 20.0;        // active aperture: the two-way beam at the focus is 0.886 lambda * focus / aperture wide (-6 dB)
   // Imaging.
   double depth_mm = 160.0;
   double frequency_mhz = 3.5;
+  // Pulse-echo -6 dB fractional bandwidth (0.6 = 60 % of the centre frequency): sets the pulse length, i.e.
+  // the axial resolution and the axial speckle size (Gaussian pulse: envelope sigma = 0.1874 lambda / bandwidth).
+  double bandwidth = 0.6;
   double gain_db = 0.0;
   std::array<double, 8> tgc_db{};   // per depth band, band b centred at (b + 0.5) * depth_mm / 8
   double dynamic_range_db = 60.0;
@@ -58,7 +61,7 @@ struct ProbeDesc {
 };
 
 // Sensible presets: convex abdominal (3.5 MHz, 50 mm radius, 60°, 160 mm), linear small-parts (7.5 MHz,
-// 38 mm wide, 50 mm), phased cardiac (2.5 MHz, 90°, 160 mm).
+// 38 mm wide, 50 mm), phased cardiac (2.5 MHz, 90°, 160 mm); bandwidths in probe.cpp.
 ProbeDesc probe_preset(ProbeType type);
 
 // Where the probe is: the face centre and its orientation, in posed-space mm.

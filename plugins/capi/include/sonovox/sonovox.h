@@ -60,10 +60,10 @@ extern "C" {
 #define SVX_VERSION_PATCH(v) ((uint32_t)(v) & 0xFFFu)
 /* The ABI this header describes. A library with the same major version and a minor >= this one has every
  * function and field declared here. */
-#define SVX_HEADER_VERSION SVX_MAKE_VERSION(0, 1, 0)
+#define SVX_HEADER_VERSION SVX_MAKE_VERSION(0, 2, 0)
 
 SVX_API uint32_t svx_version(void);            /* the library's version, SVX_MAKE_VERSION packing */
-SVX_API const char* svx_version_string(void);  /* "0.1.0" */
+SVX_API const char* svx_version_string(void);  /* "0.2.0" */
 
 /* ---- status ------------------------------------------------------------------------------------- */
 typedef enum svx_status {
@@ -238,6 +238,7 @@ typedef struct svx_probe_desc {
   uint32_t seed;             /* scatterer field seed: same seed, same speckle */
   uint32_t image_width;      /* output image, pixels, 1..4096 */
   uint32_t image_height;
+  double bandwidth;          /* since 0.2: pulse-echo -6 dB fractional bandwidth (0.6 = 60 %): the pulse length */
 } svx_probe_desc;
 
 /* Fills *desc with the preset of `type` (desc->struct_size must be set by the caller). */
