@@ -49,10 +49,11 @@ void SimApp::draw_probe_controls() {
     probe_ = p;
   }
   float depth = float(probe_.depth_mm), gain = float(probe_.gain_db), freq = float(probe_.frequency_mhz),
-        dr = float(probe_.dynamic_range_db);
+        dr = float(probe_.dynamic_range_db), bw = float(probe_.bandwidth * 100.0);
   if (ImGui::SliderFloat("depth mm", &depth, 20, 250)) probe_.depth_mm = depth;
   if (ImGui::SliderFloat("gain dB", &gain, -30, 30)) probe_.gain_db = gain;
   if (ImGui::SliderFloat("frequency MHz", &freq, 1, 15)) probe_.frequency_mhz = freq;
+  if (ImGui::SliderFloat("bandwidth %", &bw, 20, 120)) probe_.bandwidth = bw / 100.0;  // shorter pulse, finer speckle
   if (ImGui::SliderFloat("dyn. range dB", &dr, 20, 100)) probe_.dynamic_range_db = dr;
   for (int b = 0; b < 8; ++b) {
     float t = float(probe_.tgc_db[b]);

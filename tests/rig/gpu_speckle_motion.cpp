@@ -1,7 +1,9 @@
 // Speckle under breathing and posing (issue 23): the probe held still while the phantom breathes (phase
 // 0.30 -> 0.31 and 0.50 -> 0.51) or the chest joint bends by 1 degree; every sample is mapped back to the rest
 // pose by the rig's inverse mapping, so the organs' speckle moves with them. Inside liver, kidney and
-// spleen the median over tiles of the NCC after the best local sub-pixel shift is >= 0.85.
+// spleen the median over 5 mm tiles (a speckle-tracking kernel; 2048^2 pixels, <= 1/4 of the axial speckle)
+// of the NCC after the best local sub-pixel shift is >= 0.85. (With the presets' shorter pulse, 7 mm tiles at
+// 1024^2 left the kidney 6 tiles, mostly on its edge: 0.836.)
 #include <catch2/catch_test_macros.hpp>
 
 #include "gpu_test_util.h"
@@ -40,7 +42,7 @@ TEST_CASE("breathing and a 1 degree joint step keep the organs' speckle: local N
   auto scanner = SVX_REQUIRE_OK(Scanner::create(ctx, fx.body));
   ProbeDesc probe = probe_preset(ProbeType::Convex);
   probe.depth_mm = 180;
-  probe.image_width = probe.image_height = 1024;  // 0.18 mm pixels: a third of the axial speckle
+  probe.image_width = probe.image_height = 2048;  // 0.09 mm pixels: <= 1/4 of the axial speckle (0.34 mm)
   const View views[] = {
       {"liver view", {.position_mm = {250, -70.013, 1150.021}, .beam = {-1, 0, 0}, .lateral = {0, 0, 1}}, {108, 88}},
       {"spleen view", {.position_mm = {-100.017, 250, 1140.009}, .beam = {0.3, -1, 0.2}, .lateral = {0, 0, 1}}, {188}},
@@ -61,7 +63,7 @@ TEST_CASE("breathing and a 1 degree joint step keep the organs' speckle: local N
         std::vector<uint8_t> mask(a.labels.size(), 0);
         for (size_t i = 0; i < mask.size(); ++i) mask[i] = a.labels[i] == organ && a.mask[i];
         size_t tiles = 0;
-        const double local = median_local_ncc(amp_a, amp_b, a.width, a.height, mask, 40, 12, &tiles);
+        const double local = median_local_ncc(amp_a, amp_b, a.width, a.height, mask, 56, 24, &tiles);  // 5 mm tiles, +-2 mm
         INFO(view.name << ", " << step.what << ", label " << int(organ) << ": median local NCC " << local << " over "
                        << tiles << " tiles");
         CHECK(tiles >= 2);
