@@ -54,4 +54,25 @@ vec3 us_sample_point(uint line, uint k, uint e) {
 
 float us_exp10(float x) { return exp(x * 2.302585093); }
 
+// Time-gain compensation (dB) at display depth z_mm: the eight bands, linearly between band centres.
+float us_tgc_band(int b) { return b < 4 ? P.tgc_db_lo[b] : P.tgc_db_hi[b - 4]; }
+float us_tgc_db(float z_mm) {
+  float x = z_mm / P.depth_mm * 8.0 - 0.5;
+  int b0 = clamp(int(floor(x)), 0, 7);
+  int b1 = min(b0 + 1, 7);
+  float w = clamp(x - float(b0), 0.0, 1.0);
+  return mix(us_tgc_band(b0), us_tgc_band(b1), w);
+}
+
+// The display samples' analytic signal carries the two-way carrier exp(i k z) (us_line.comp splat);
+// exp(-i k z_j) at sample j's centre takes it to baseband. (cos, sin) of the phase reduced to one
+// carrier period first, so float keeps its precision at any depth.
+vec2 us_carrier_off(uint j) {
+  float k = 4.0 * kUsPi * P.frequency_mhz / P.c0_mm_us;
+  float period = 2.0 * kUsPi / k;
+  float z = (float(j) + 0.5) * P.display_sample_mm;
+  float t = -k * (z - floor(z / period) * period);
+  return vec2(cos(t), sin(t));
+}
+
 #endif

@@ -1,6 +1,7 @@
 #version 460
 // Lateral PSF across lines (a Gaussian whose width follows the wavelength and depth, narrowest at the
-// focus: a Gaussian beam), then envelope detection (|analytic signal|), TGC, gain and log compression.
+// focus: a Gaussian beam), then the envelope (|analytic signal|) and the signal at baseband (carrier
+// removed), which the scan conversion interpolates before it detects, compensates and log-compresses.
 // Specular: the whole beam, kernel normalised to unit sum (a plane reflector keeps its amplitude);
 // diffuse: the beam less the speckle gather's lateral pre-filter, scaled (host-computed, for the
 // pre-filtered input) so the speckle level does not depend on the beam width.
@@ -11,21 +12,11 @@ layout(local_size_x_id = kSpecLocalSizeX) in;
 #include "us_common.glsl"
 layout(std430, set = 0, binding = 1) readonly buffer IqIn { vec4 iq_in[]; };
 layout(std430, set = 0, binding = 2) writeonly buffer Envelope { float envelope[]; };
-layout(std430, set = 0, binding = 3) writeonly buffer LogImage { float log_image[]; };
+layout(std430, set = 0, binding = 3) writeonly buffer Baseband { vec2 baseband[]; };
 // Per display sample j, kUsLateralStride floats (shaders/us_shared.h, engine/ultrasound/params.cpp
 // lateral_weights): specular and diffuse weights exp(-t^2 / 2 sigma_j^2) for t = 0..half, their halves,
 // the diffuse scale and the diffuse kernel's sum of squares; computed once per scan.
 layout(std430, set = 0, binding = 4) readonly buffer Weights { float weights[]; };
-
-float tgc_band(int b) { return b < 4 ? P.tgc_db_lo[b] : P.tgc_db_hi[b - 4]; }
-
-float tgc_db(float z_mm) {
-  float x = z_mm / P.depth_mm * 8.0 - 0.5;
-  int b0 = clamp(int(floor(x)), 0, 7);
-  int b1 = min(b0 + 1, 7);
-  float w = clamp(x - float(b0), 0.0, 1.0);
-  return mix(tgc_band(b0), tgc_band(b1), w);
-}
 
 // One invocation per display sample j and kUsLateralRun neighbouring lines: each input line is read once
 // for all of them. Each output sums its taps in the same order as a direct per-line loop (l ascending).
@@ -38,7 +29,6 @@ void main() {
   uint j = i - group * P.samples;
   int first = int(group * kRun);
   int lines = int(P.lines);
-  float z = (float(j) + 0.5) * P.display_sample_mm;
   uint wbase = j * kUsLateralStride;
   int spec_half = int(weights[wbase + kUsLateralSpecHalf]);
   int diff_half = int(weights[wbase + kUsLateralDiffuseHalf]);
@@ -68,15 +58,14 @@ void main() {
   // Near the first and last lines part of the diffuse kernel falls outside: scale up by the energy lost.
   float diff_scale = weights[wbase + kUsLateralDiffuseScale];
   float diff_energy = weights[wbase + kUsLateralDiffuseEnergy];
-  float tgc = tgc_db(z);
+  vec2 off = us_carrier_off(j);
   [[unroll]] for (int r = 0; r < int(kRun); ++r) {
     int line = first + r;
     if (line < lines) {
       uint o = uint(line) * P.samples + j;
-      float env = length(spec[r] / sw[r] + diff[r] * (diff_scale * sqrt(diff_energy / sw2[r])));
-      envelope[o] = env;
-      float db = 20.0 * log(max(env, 1e-20)) / log(10.0) + P.gain_db + tgc;
-      log_image[o] = clamp(1.0 + db / P.dynamic_range_db, 0.0, 1.0);
+      vec2 a = spec[r] / sw[r] + diff[r] * (diff_scale * sqrt(diff_energy / sw2[r]));
+      envelope[o] = length(a);
+      baseband[o] = vec2(a.x * off.x - a.y * off.y, a.x * off.y + a.y * off.x);
     }
   }
 }

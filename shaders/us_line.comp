@@ -96,6 +96,7 @@ void main() {
   float prev_z = P.gel_impedance_mrayl;
   bool gel = true;
   uint next_bin = 0u;      // first display sample whose label is not written yet
+  float prev_seg = P.sample_mm;  // display length of the previous sample
   float z_end = P.depth_mm + 2.0 * P.display_sample_mm;
   for (uint k = 0u; k < P.phys_samples && zd < z_end; ++k) {
     UsSample s = samples[line * P.phys_samples + k];
@@ -110,7 +111,10 @@ void main() {
       if (abs(z - prev_z) > 1e-6 * (z + prev_z)) {
         float r = (z - prev_z) / (z + prev_z);  // pressure reflection coefficient; R = r^2
         float amp = r * pow(incidence_cos(line, int(k)), P.specular_exponent) * transmit * us_exp10(-atten_db / 20.0);
-        splat(out_base, zd, vec4(amp, 0.0, 0.0, 0.0));
+        // At the interface's place between the two samples' centres (us_sample's edge_frac), so that the
+        // echo moves with the tissue by any amount.
+        float at_z = zd - 0.5 * prev_seg + s.edge_frac * 0.5 * (prev_seg + seg);
+        splat(out_base, max(at_z, 0.0), vec4(amp, 0.0, 0.0, 0.0));
         transmit *= 1.0 - r * r;  // (1 - R) of the intensity each way: (1 - R) of the amplitude two-way
       }
       // alpha [dB/cm/MHz] * f [MHz] * 2 * distance [cm], in two halves so the scatterer sits mid-sample.
@@ -127,6 +131,7 @@ void main() {
       ++next_bin;
     }
     zd = z_next;
+    prev_seg = seg;
   }
   for (; next_bin < P.samples; ++next_bin) line_labels[out_base + next_bin] = 0u;
   advance(out_base, int(P.samples) + 2);  // writes the window and zeroes every bin after it

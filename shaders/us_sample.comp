@@ -73,7 +73,9 @@ vec2 g_acc[kBlock];
 
 // Gathers the block's n samples: axes b (beam), l (in-plane lateral), e (elevation); c0 = sample 0's
 // rest-space centre; sa, se = axial and elevational pre-filter sigmas, sl_max the largest lateral one.
-// A scatterer takes the tissue of the block's (sample, elevation sample) point nearest to it.
+// A scatterer takes the tissue of the block's (sample, elevation sample) point nearest to it. The probe's
+// posed axes measure rest-space offsets: where a pose turns the tissue the PSF turns with it (speckle
+// stays on the tissue; a real beam would not turn, see docs/ARCHITECTURE.md "Speckle").
 void gather_block(uint n, vec3 c0, vec3 b, vec3 l, vec3 e, float sa, float sl_max, float se, uint E) {
   float h = P.scatter_cell_mm;
   float R = P.speckle_reach_sigmas;
@@ -158,6 +160,9 @@ void gather_block(uint n, vec3 c0, vec3 b, vec3 l, vec3 e, float sa, float sl_ma
   }
 }
 
+// The nearest voxel of a rest-space point.
+ivec3 svx_voxel_of(vec3 p) { return ivec3(floor((p - P.volume_origin_mm.xyz) / P.volume_origin_mm.w + 0.5)); }
+
 // One invocation per chunk of kUsSampleChunk consecutive physical samples of one line: walking them in
 // order keeps the read accessor's leaf cache hot, so most label lookups skip the root-to-leaf traversal.
 // Each sample is computed exactly as before (elevation samples summed in order).
@@ -182,6 +187,17 @@ void main() {
   // crossing from one part to another, or leaving the body: outside points lie far away).
   const float jump = 4.0 * P.sample_mm;
   vec3 c_prev = vec3(0.0);
+  // The previous sample's points and labels per elevation sample, for the sub-sample place of a label
+  // change (us_line puts the interface's echo there, so it moves with the tissue, not in sample steps).
+  vec3 prev_p[kMaxE];
+  uint prev_label[kMaxE];
+  for (uint e = 0u; e < E; ++e) {
+    uint kp = k0 > 0u ? k0 - 1u : 0u;
+    float elev = (float(e) - 0.5 * float(E - 1u)) * P.elevation_step_mm;
+    prev_p[e] = inline_points ? origin + dir * ((float(kp) + 0.5) * P.sample_mm) + P.elevation.xyz * elev
+                              : points[(line * P.phys_samples + kp) * E + e].xyz;
+    prev_label[e] = svx_label_at(acc, svx_voxel_of(prev_p[e]));
+  }
   for (uint kb = k0, n = 0u; kb < k1; kb += n) {
     n = min(kBlock, k1 - kb);
     float sl_max = 0.0, sa = 0.0, se = 0.0;
@@ -192,14 +208,30 @@ void main() {
       float depth = (float(k) + 0.5) * P.sample_mm;
       vec3 p_line = origin + dir * depth;
       float z = 0.0, slow = 0.0, att = 0.0, z_first = 0.0, z_last = 0.0;
-      float mu_max = 0.0;
+      float mu_max = 0.0, edge_w = 0.0, edge_f = 0.0;
       uint centre_label = 0u;
       for (uint e = 0u; e < E; ++e) {
         float elev = (float(e) - 0.5 * float(P.elevation_samples - 1u)) * P.elevation_step_mm;
         vec3 p = inline_points ? p_line + P.elevation.xyz * elev : points[idx * E + e].xyz;
-        ivec3 ijk = ivec3(floor((p - P.volume_origin_mm.xyz) / P.volume_origin_mm.w + 0.5));
-        uint label = svx_label_at(acc, ijk);
+        uint label = svx_label_at(acc, svx_voxel_of(p));
         UsTissue t = tissues[label];
+        if (label != prev_label[e]) {
+          // Bisect the step from the previous sample's point (4 halvings: 1/16 of a sample).
+          float w = abs(t.impedance_mrayl - tissues[prev_label[e]].impedance_mrayl);
+          float f = 0.5;
+          if (distance(p, prev_p[e]) <= jump) {
+            float lo = 0.0, hi = 1.0;
+            for (int it = 0; it < 4; ++it) {
+              float mid = 0.5 * (lo + hi);
+              if (svx_label_at(acc, svx_voxel_of(mix(prev_p[e], p, mid))) == prev_label[e]) lo = mid; else hi = mid;
+            }
+            f = 0.5 * (lo + hi);
+          }
+          edge_w += w;
+          edge_f += w * f;
+        }
+        prev_label[e] = label;
+        prev_p[e] = p;
         z += t.impedance_mrayl;
         slow += t.slowness_us_mm;
         att += t.attenuation_db_cm_mhz;
@@ -219,7 +251,7 @@ void main() {
       s.scatter_re = 0.0;
       s.scatter_im = 0.0;
       s.label = centre_label;
-      s.pad0 = 0u;
+      s.edge_frac = edge_w > 0.0 ? edge_f / edge_w : 0.5;
       samples[idx] = s;
       // The rest-space centre of the sample (the middle of its elevation samples).
       vec3 c = inline_points ? p_line : 0.5 * (points[idx * E + (E - 1u) / 2u].xyz + points[idx * E + E / 2u].xyz);

@@ -1,15 +1,26 @@
 #version 460
-// Scan conversion: each image pixel mapped back to (line, display sample), the log image read bilinearly,
-// black outside the fan. pixels[i] = gray | label << 8 | mask << 16.
+// Scan conversion: each image pixel mapped back to (line, display sample); the signal at baseband
+// interpolated there (Catmull-Rom along the line, linear across lines), then detected (|.|), time-gain
+// compensated at the pixel's depth, gained and log-compressed; black outside the fan.
+// pixels[i] = gray | label << 8 | mask << 16. Interpolating the band-limited baseband signal, not the
+// detected and log-compressed one (whose nulls are sharp), keeps speckle that moved by a fraction of a
+// sample the same speckle.
 #extension GL_GOOGLE_include_directive : require
 #include "us_shared.h"
 layout(local_size_x_id = kSpecLocalSizeX) in;
 #include "us_common.glsl"
-layout(std430, set = 0, binding = 1) readonly buffer LogImage { float log_image[]; };
+layout(std430, set = 0, binding = 1) readonly buffer Baseband { vec2 baseband[]; };
 layout(std430, set = 0, binding = 2) readonly buffer Labels { uint line_labels[]; };
 layout(std430, set = 0, binding = 3) writeonly buffer Pixels { uint pixels[]; };
 
-float at(uint l, uint j) { return log_image[l * P.samples + j]; }
+vec2 at(uint l, int j) { return baseband[l * P.samples + uint(clamp(j, 0, int(P.samples) - 1))]; }
+
+// Catmull-Rom along line l at samples j0 - 1 .. j0 + 2, fraction t past j0.
+vec2 along(uint l, int j0, float t) {
+  float t2 = t * t, t3 = t2 * t;
+  return at(l, j0 - 1) * (-0.5 * t3 + t2 - 0.5 * t) + at(l, j0) * (1.5 * t3 - 2.5 * t2 + 1.0) +
+         at(l, j0 + 1) * (-1.5 * t3 + 2.0 * t2 + 0.5 * t) + at(l, j0 + 2) * (0.5 * t3 - 0.5 * t2);
+}
 
 void main() {
   uint i = us_index();
@@ -34,7 +45,9 @@ void main() {
   float bc = clamp(depth / P.display_sample_mm - 0.5, 0.0, float(P.samples - 1u));
   uint l0 = min(uint(lc), P.lines - 2u), j0 = min(uint(bc), P.samples - 2u);
   float wl = lc - float(l0), wj = bc - float(j0);
-  float g = mix(mix(at(l0, j0), at(l0, j0 + 1u), wj), mix(at(l0 + 1u, j0), at(l0 + 1u, j0 + 1u), wj), wl);
+  vec2 b = mix(along(l0, int(j0), wj), along(l0 + 1u, int(j0), wj), wl);
+  float db = 20.0 * log(max(length(b), 1e-20)) / log(10.0) + P.gain_db + us_tgc_db(depth);
+  float g = clamp(1.0 + db / P.dynamic_range_db, 0.0, 1.0);
   uint gray = uint(clamp(g, 0.0, 1.0) * 255.0 + 0.5);
   uint label = line_labels[uint(lc + 0.5) * P.samples + uint(bc + 0.5)];
   pixels[i] = gray | (label << 8u) | (255u << 16u);

@@ -107,7 +107,9 @@ struct UsSample {
   float scatter_re;         // rest-space scatterer sum (complex), already scaled by the tissue's sigma
   float scatter_im;
   uint label;               // the centre elevation sample's label
-  uint pad0;
+  float edge_frac;          // where the labels changed between the previous sample and this one: 0 at the
+                            // previous sample's centre, 1 at this one's (impedance-step weighted over the
+                            // elevation samples; 0.5 where nothing changed)
 };
 
 struct UsPush {

@@ -3,7 +3,7 @@
 here wrote), issue 23.
 
     bench/ultrasound/pymust_compare.py [--cli build/plugins/cli/sonovox] [--simus-mode focused|plane]
-        [--aperture-mm 12] [--focus-mm 45] [--sonovox-extra "ARGS"] [--no-sonovox]
+        [--aperture-mm 12] [--focus-mm 45] [--sonovox-extra "ARGS"] [--no-sonovox] [--rotations | --rotations-only]
 
 SIMUS, --simus-mode focused (default): imaged like sonovox's linear probe. The L11-5v (7.6 MHz, pitch 0.30 mm)
 with an active sub-aperture of N = round(A / pitch) elements (A = --aperture-mm) centred on the line, transmit
@@ -18,8 +18,18 @@ sonovox: a linear probe with the same frequency and line pitch, focused at --foc
 liver (34-60 mm deep in the liver view; 2048^2 image), compared in an 8 mm band about the focus; --sonovox-extra
 appends CLI args to its probe args. For both: the intensity autocorrelation FWHM along x and z (where it falls
 to 0.5), and the NCC of a lateral move of 0.1, 0.25, 0.5, 1 mm at the same place and after the best shift;
-"in FWHM" = the move over each one's own lateral FWHM. Needs numpy, scipy, pillow, pymust (pip install numpy
-scipy pillow pymust). Prints JSON.
+"in FWHM" = the move over each one's own lateral FWHM.
+--rotations (focused): the probe turned in the image plane (about its elevation axis, right-handed about the
+placement's elevation = lateral x beam, so the beam tips toward -lateral) by 0.25, 0.5, 1, 2 deg through the point
+at the focus on the centre line. SIMUS: the scatterers turned the other way about (x = the frame's centre line,
+z = F), one frame simulated per angle. sonovox: beam, lateral and position turned about that pivot (the snapped
+first placement, no --snap-to-skin). NCC against the first frame: as is (over SIMUS's frame, and the same +-2 x
++-2.5 mm about the pivot in sonovox's liver); aligned, the median over tiles (1.5 x the axial by lateral speckle
+FWHM, >= 16 px) of the best 2-D sub-pixel shift searched +-half a FWHM about the rigid turn's shift (its chance
+level: ncc_aligned_floor, the same against other speckle); de-rotated, the turned frame mapped back by the known
+rigid turn (cubic spline) over the whole window / liver band. Rows under "rotations". --rotations-only: that
+without the lateral moves and point scatterer. Needs numpy, scipy, pillow, pymust (pip install numpy scipy pillow
+pymust). Prints JSON.
 """
 import argparse
 import json
@@ -53,6 +63,110 @@ def half_width(img, axis, step_mm):
             return 2.0 * (lag - 1 + (prev - 0.5) / (prev - c)) * step_mm
         prev = c
     return float("nan")
+
+
+ROTATIONS_DEG = (0.25, 0.5, 1.0, 2.0)
+
+
+def turned(u, w, deg):
+    """Offsets (u lateral, w along the beam) from the pivot of the same tissue seen by the probe turned by deg
+    (right-handed about the elevation axis lateral x beam, which the CLI's placement reports: the beam turns toward
+    -lateral): u' = u cos + w sin, w' = -u sin + w cos."""
+    c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+    return u * c + w * s, -u * s + w * c
+
+
+def turn_shift(deg, pivot_px, px_mm):
+    """(y, x) px -> the shift (sy, sx) px with b(p) = a(p + s) of a frame b turned by deg from a (about pivot_px,
+    pixels px_mm = (row, col) mm): the inverse of `turned` at b's pixel."""
+    def shift(y, x):
+        w, u = (y - pivot_px[0]) * px_mm[0], (x - pivot_px[1]) * px_mm[1]
+        u0, w0 = turned(u, w, -deg)
+        return (w0 - w) / px_mm[0], (u0 - u) / px_mm[1]
+    return shift
+
+
+def best_local_turned(a, b, m, tile, reach, shift):
+    """Median over tiles (tile = (rows, cols) px, >= 90 % inside m) of the best 2-D shift's NCC, searched about the
+    shift the rigid turn predicts at the tile's centre (`shift`): integer shifts within +-reach = (rows, cols) of it
+    (FFT normalised cross-correlation), then 0.1 px steps within +-1 px of the best (bilinear, masked NCC). Like
+    speckle_motion.best_local, but rectangular tiles and a search about the turn's shift (about 0 it would need
+    +-22 px at the ends of sonovox's band at 2 deg, where tiles of a few speckles find chance matches). Also the
+    median |found - predicted| px."""
+    from scipy.signal import fftconvolve
+    (ty, tx), (ry, rx) = tile, reach
+    h, w = a.shape
+    best_all, resid = [], []
+    for y in range(ry + 2, h - ty - ry - 2, ty):
+        for x in range(rx + 2, w - tx - rx - 2, tx):
+            mm = m[y:y + ty, x:x + tx]
+            if mm.mean() < 0.9:
+                continue
+            sy, sx = shift(y + (ty - 1) / 2, x + (tx - 1) / 2)
+            oy, ox = int(round(sy)), int(round(sx))
+            y0, x0 = y + oy - ry, x + ox - rx
+            if y0 < 1 or x0 < 1 or y0 + ty + 2 * ry + 2 > h or x0 + tx + 2 * rx + 2 > w:
+                continue
+            bt = b[y:y + ty, x:x + tx]
+
+            def at(dy, dx):
+                return sm.ncc(sm.tile_at(a, y + dy, x + dx, ty, tx), bt, mm)
+
+            win = a[y0:y0 + ty + 2 * ry, x0:x0 + tx + 2 * rx]
+            t = bt - bt.mean()
+            ones = np.ones_like(t)
+            num = fftconvolve(win, t[::-1, ::-1], mode="valid")
+            s1 = fftconvolve(win, ones, mode="valid")
+            s2 = fftconvolve(win * win, ones, mode="valid")
+            score = num / np.sqrt(np.maximum(s2 - s1 * s1 / t.size, 1e-30) * (t * t).sum())
+            iy, ix = np.unravel_index(int(np.argmax(score)), score.shape)
+            by, bx = oy - ry + iy, ox - rx + ix
+            best, arg = at(by, bx), (by, bx)
+            for dy in np.arange(by - 1, by + 1.001, 0.1):
+                for dx in np.arange(bx - 1, bx + 1.001, 0.1):
+                    if abs(dy - oy) <= ry and abs(dx - ox) <= rx:
+                        v = at(dy, dx)
+                        if v > best:
+                            best, arg = v, (dy, dx)
+            best_all.append(best)
+            resid.append(np.hypot(arg[0] - sy, arg[1] - sx))
+    if not best_all:
+        return float("nan"), 0, float("nan")
+    return float(np.median(best_all)), len(best_all), float(np.median(resid))
+
+
+def local_params(px_mm, fwhm_mm):
+    """rotation_row's tiles (1.5 x the (axial, lateral) speckle FWHM, at least 16 px) and search (+-half a FWHM,
+    at least 2 px), (rows, cols) px."""
+    fy, fx = fwhm_mm[0] / px_mm[0], fwhm_mm[1] / px_mm[1]
+    return ((max(16, int(round(1.5 * fy))), max(16, int(round(1.5 * fx)))),
+            (max(2, int(np.ceil(fy / 2))), max(2, int(np.ceil(fx / 2)))))
+
+
+def aligned_floor(a, m, px_mm, fwhm_mm, rows_mm=2.5):
+    """The chance level of rotation_row's ncc_aligned: its tile median of a against a moved rows_mm deeper (other
+    speckle), searched about no shift."""
+    tile, reach = local_params(px_mm, fwhm_mm)
+    return round(best_local_turned(a, np.roll(a, int(round(rows_mm / px_mm[0])), axis=0), m, tile, reach,
+                                   lambda y, x: (0.0, 0.0))[0], 3)
+
+
+def rotation_row(a, b, box, m, deg, pivot_px, px_mm, fwhm_mm):
+    """NCCs of frame b (probe turned by deg about pivot_px) against a: as is over `box` (the region about the pivot
+    that SIMUS's frame covers); the median over tiles in m of the best local shift's NCC (tiles 1.5 x the speckle FWHM,
+    at least 16 px; search +-half a FWHM, at least 2 px, about the turn's shift); and, over m, b de-rotated by the
+    known rigid turn (cubic spline) against a (ncc_derotated_box: over box)."""
+    tile, reach = local_params(px_mm, fwhm_mm)
+    med, n, res = best_local_turned(a, b, m, tile, reach, turn_shift(deg, pivot_px, px_mm))
+    yy, xx = np.mgrid[0:a.shape[0], 0:a.shape[1]].astype(np.float64)
+    u, w = turned((xx - pivot_px[1]) * px_mm[1], (yy - pivot_px[0]) * px_mm[0], deg)
+    ry, rx = w / px_mm[0] + pivot_px[0], u / px_mm[1] + pivot_px[1]
+    inside = (m | box) & (ry >= 0) & (ry <= a.shape[0] - 1) & (rx >= 0) & (rx <= a.shape[1] - 1)
+    derot = ndimage.map_coordinates(b, [ry, rx], order=3, mode="nearest")
+    return {"deg": deg, "ncc": round(sm.ncc(a, b, box), 3), "ncc_aligned": round(med, 3), "tiles": n,
+            "tile_px": list(tile), "reach_px": list(reach), "shift_residual_px": round(res, 2),
+            "ncc_derotated": round(sm.ncc(a, derot, inside & m), 3),
+            "ncc_derotated_box": round(sm.ncc(a, derot, inside & box), 3)}
 
 
 def simus(scatterers):
@@ -90,10 +204,14 @@ def simus(scatterers):
     return out
 
 
-def simus_focused(aperture_mm, focus_mm, density_mm2, line_pitch_mm, lines, window_mm, cut_mm, psf_lines):
+def simus_focused(aperture_mm, focus_mm, density_mm2, line_pitch_mm, lines, window_mm, cut_mm, psf_lines,
+                  rotations=(), moves=True):
     """SIMUS imaging like sonovox's linear probe: a focused transmit on a sub-aperture of N = round(A / pitch)
     elements (the L11-5v's other elements off: the simulated array is just those N), dynamic receive focusing on
-    the same N elements along the line axis, lines scanned by translating the scatterers by -k * dx."""
+    the same N elements along the line axis, lines scanned by translating the scatterers by -k * dx.
+    rotations (deg): the probe turned in the image plane about the frame's centre at the focus, (x = (lines - 1)
+    dx / 2, z = F): the scatterers turned the other way about it (`turned`), one frame simulated per angle (a turn
+    is no whole-pitch move); rotation_row's NCCs against the first frame. moves=False: no lateral moves or point."""
     import logging
     import pymust
     from scipy.signal import hilbert
@@ -153,16 +271,16 @@ def simus_focused(aperture_mm, focus_mm, density_mm2, line_pitch_mm, lines, wind
     zs = rng.uniform(focus_mm - zh_mm, focus_mm + zh_mm, n_sc)
     rc = rng.standard_normal(n_sc)
 
-    def frame(offset_mm):
+    def frame(x_sc, z_sc=zs):
         cols = []
         for k in range(lines):
-            x = xs + offset_mm - k * line_pitch_mm
+            x = x_sc - k * line_pitch_mm
             sel = np.abs(x) <= cut_mm
-            cols.append(beamform(simus_rf(x[sel], zs[sel], rc[sel])))
+            cols.append(beamform(simus_rf(x[sel], z_sc[sel], rc[sel])))
         return np.stack(cols, axis=1)  # (depth, line)
 
     t = time.time()
-    e0 = frame(0.0)
+    e0 = frame(xs)
     seconds = time.time() - t
     per_line = float(np.mean([np.count_nonzero(np.abs(xs - k * line_pitch_mm) <= cut_mm) for k in range(lines)]))
     out = {"mode": "focused", "fc_mhz": fc / 1e6, "pitch_mm": param.pitch * 1e3, "lambda_mm": round(lam_mm, 4),
@@ -179,6 +297,20 @@ def simus_focused(aperture_mm, focus_mm, density_mm2, line_pitch_mm, lines, wind
                 "envelope_mean": float(e0.mean()), "envelope_sd": float(e0.std()),
                 "mean_over_sd": round(float(e0.mean() / e0.std()), 2)})
 
+    if rotations:
+        xc = (lines - 1) / 2 * line_pitch_mm
+        pivot, px = (window_mm / dz_mm, (lines - 1) / 2), (dz_mm, line_pitch_mm)  # (row, col)
+        whole = np.ones_like(e0, dtype=bool)
+        out["rotations"], out["ncc_aligned_floor"] = [], aligned_floor(e0, whole, px, (ax, lat))
+        for deg in rotations:
+            u, w = turned(xs - xc, zs - focus_mm, deg)
+            e = frame(xc + u, focus_mm + w)
+            out["rotations"].append(rotation_row(e0, e, whole, whole, deg, pivot, px, (ax, lat)))
+            print(json.dumps({"simus_rotation": out["rotations"][-1]}), file=sys.stderr, flush=True)
+    if not moves:
+        out["total_seconds"] = round(time.time() - t, 1)
+        return out
+
     # Lateral moves of the scatterers by d. Scanning by translation makes a move by a whole number m of line
     # pitches exactly the same frame shifted by m lines: "moves" (d = 0.1 .. 1 mm, line pitch 0.05 mm) are that;
     # "moves_offgrid" add r = 0.0137 mm, from a second simulated frame (scatterers moved by r) shifted by m lines.
@@ -186,7 +318,7 @@ def simus_focused(aperture_mm, focus_mm, density_mm2, line_pitch_mm, lines, wind
     mask = np.zeros_like(e0, dtype=bool)
     mask[:, mmax:lines - 3] = True
     r = 0.0137
-    e_r = frame(r)
+    e_r = frame(xs + r)
     out["moves"], out["moves_offgrid"] = [], []
     for d in (0.1, 0.25, 0.5, 1.0):
         m = int(round(d / line_pitch_mm))
@@ -253,7 +385,12 @@ def simus_focused(aperture_mm, focus_mm, density_mm2, line_pitch_mm, lines, wind
     return out
 
 
-def sonovox(cli, out_dir, fc_mhz, pitch_mm, focus=45.0, extra=()):
+def sonovox(cli, out_dir, fc_mhz, pitch_mm, focus=45.0, extra=(), rotations=(), box_mm=(2.0, 2.5), moves=True):
+    """The linear probe in the phantom's liver: the speckle FWHM and lateral moves (moves=False: none). rotations
+    (deg): the probe turned about its elevation axis (the placement's; `turned`) through the pivot at the focus on
+    its centre line, p = at0 + F beam: beam' = R beam, lateral' = R lateral, at' = p + R (at0 - p) (no
+    --snap-to-skin); rotation_row's NCCs against the first frame, as is over +-box_mm = (lateral, depth) about the
+    pivot (SIMUS's frame), aligned / de-rotated over the liver band."""
     lines = 128
     # The phantom's liver lies 34-60 mm below the skin in this view: focus there (--focus-mm, default 45), window
     # +-4 mm about it. `extra`: more probe options (--sonovox-extra), appended last so they win.
@@ -266,11 +403,13 @@ def sonovox(cli, out_dir, fc_mhz, pitch_mm, focus=45.0, extra=()):
                                       "--json"], check=True, capture_output=True, text=True).stdout)
     at0 = np.array(base["placement"]["position_mm"]) + np.array([0.0, 0.0137, 0.0291])
     lat = np.array(base["placement"]["lateral"])
+    beam, elev = np.array(base["placement"]["beam"]), np.array(base["placement"]["elevation"])
 
-    def one(tag, at):
+    def one(tag, at, b=(-1.0, 0.0, 0.0), lt=(0.0, 0.0, 1.0)):
         out, lab = os.path.join(out_dir, tag + ".png"), os.path.join(out_dir, tag + "_labels.png")
-        j = json.loads(subprocess.run([cli, "scan", "phantom", *probe, "--at", ",".join(f"{v:.6f}" for v in at),
-                                       "--beam", "-1,0,0", "--lateral", "0,0,1", "--out", out, "--labels", lab, "--json"],
+        vec = lambda v: ",".join(f"{x:.9f}" for x in v)  # noqa: E731
+        j = json.loads(subprocess.run([cli, "scan", "phantom", *probe, "--at", vec(at), "--beam", vec(b),
+                                       "--lateral", vec(lt), "--out", out, "--labels", lab, "--json"],
                                       check=True, capture_output=True, text=True).stdout)
         img = np.asarray(Image.open(out), dtype=np.float64)
         return 10 ** ((img / 255.0 - 1.0) * 3.0), np.asarray(Image.open(lab)), j  # 60 dB
@@ -290,6 +429,25 @@ def sonovox(cli, out_dir, fc_mhz, pitch_mm, focus=45.0, extra=()):
            "mean_over_sd": round(float(box[boxm].mean() / box[boxm].std()), 2),
            "lateral_fwhm_mm": round(half_width(np.where(boxm, box, box[boxm].mean()), 1, mmpx), 3),
            "axial_fwhm_mm": round(half_width(np.where(boxm, box, box[boxm].mean()), 0, mmpx), 3), "moves": []}
+    if rotations:
+        # Turning about the placement's elevation axis e (= lateral x beam): R v = v cos + (e x v) sin (v _|_ e).
+        assert np.allclose(elev, np.cross(lat, beam), atol=1e-6), "elevation is not lateral x beam"
+        rot = lambda v, d: v * np.cos(np.radians(d)) + np.cross(elev, v) * np.sin(np.radians(d))  # noqa: E731
+        pivot_mm = at0 + focus * beam
+        pivot = (focus / mmpx + ja["fan"]["y_px"][0], (ja["fan"]["x_px"][0] + ja["fan"]["x_px"][1]) / 2)  # (row, col)
+        yy, xx = np.mgrid[0:a.shape[0], 0:a.shape[1]]
+        near = m & (np.abs(yy - pivot[0]) * mmpx <= box_mm[1]) & (np.abs(xx - pivot[1]) * mmpx <= box_mm[0])
+        out.update({"pivot_mm": [round(v, 4) for v in pivot_mm], "pivot_px": [round(v, 2) for v in pivot],
+                    "box_px": int(near.sum()), "rotations": [],
+                    "ncc_aligned_floor": aligned_floor(a, m, (mmpx, mmpx), (out["axial_fwhm_mm"], out["lateral_fwhm_mm"]))})
+        for deg in rotations:
+            b, _, jb = one("r", pivot_mm + rot(at0 - pivot_mm, deg), rot(beam, deg), rot(lat, deg))
+            row = rotation_row(a, b, near, m, deg, pivot, (mmpx, mmpx), (out["axial_fwhm_mm"], out["lateral_fwhm_mm"]))
+            row["placement"] = jb["placement"]
+            out["rotations"].append(row)
+            print(json.dumps({"sonovox_rotation": row}), file=sys.stderr, flush=True)
+    if not moves:
+        return out
     for d in (0.1, 0.25, 0.5, 1.0):
         b, _, _ = one("b", at0 + d * lat)
         out["moves"].append({"move_mm": d, "ncc": round(sm.ncc(a, b, m), 3), "ncc_aligned": round(sm.best_1d(a, b, m, d / mmpx, 1), 3)})
@@ -312,21 +470,29 @@ def main():
     ap.add_argument("--sonovox-extra", default="",
                     help='extra CLI args appended to sonovox\'s probe args; write --sonovox-extra="--aperture-mm 12"')
     ap.add_argument("--no-sonovox", action="store_true", help="SIMUS only")
+    ap.add_argument("--rotations", action="store_true",
+                    help="focused: also the probe turned in plane by 0.25, 0.5, 1, 2 deg (4 more SIMUS frames)")
+    ap.add_argument("--rotations-only", action="store_true", help="--rotations without the lateral moves and point")
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     out_dir = a.out or tempfile.mkdtemp(prefix="pymust_compare_")
     os.makedirs(out_dir, exist_ok=True)
+    turns = ROTATIONS_DEG if a.rotations or a.rotations_only else ()
+    if turns and a.simus_mode != "focused":
+        sys.exit("--rotations needs --simus-mode focused")
     if a.simus_mode == "plane":
         ref = simus(a.scatterers)
     else:
         ref = simus_focused(a.aperture_mm, a.focus_mm, a.density, a.line_pitch_mm, a.lines, a.window_mm, a.line_cut_mm,
-                            a.psf_lines)
+                            a.psf_lines, turns, not a.rotations_only)
     res = {"simus": ref}
     if not a.no_sonovox:
         t = time.time()
         # The same aperture on both sides (sonovox's linear preset has 12 mm; --aperture-mm since 0.2).
         extra = (["--aperture-mm", str(a.aperture_mm)] if a.simus_mode == "focused" else []) + shlex.split(a.sonovox_extra)
-        ours = sonovox(a.cli, out_dir, ref["fc_mhz"], ref["pitch_mm"], a.focus_mm, extra)
+        box = ((a.lines - 1) / 2 * a.line_pitch_mm, a.window_mm)  # SIMUS's frame about the pivot
+        ours = sonovox(a.cli, out_dir, ref["fc_mhz"], ref["pitch_mm"], a.focus_mm, extra, turns, box,
+                       not a.rotations_only)
         ours["seconds"] = round(time.time() - t, 1)
         res["sonovox"] = ours
         for k in ("lateral_fwhm_mm", "axial_fwhm_mm", "mean_over_sd"):
@@ -335,6 +501,17 @@ def main():
         for key in ("moves", "moves_offgrid"):
             for mv in res.get(who, {}).get(key, []):
                 mv["move_in_fwhm"] = round(mv["move_mm"] / res[who]["lateral_fwhm_mm"], 2)
+    if turns:
+        res["rotations"] = []
+        for i, deg in enumerate(turns):
+            row = {"deg": deg}
+            for who in ("simus", "sonovox"):
+                if who in res:
+                    r = res[who]["rotations"][i]
+                    row.update({f"{who}_ncc": r["ncc"], f"{who}_ncc_aligned": r["ncc_aligned"],
+                                f"{who}_ncc_derotated": r["ncc_derotated"],
+                                f"{who}_ncc_derotated_box": r["ncc_derotated_box"]})
+            res["rotations"].append(row)
     print(json.dumps(res, indent=1, default=float))
 
 

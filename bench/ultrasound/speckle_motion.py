@@ -12,7 +12,9 @@ curves: the issue's liver view of the built-in phantom (convex, 180 mm; linear, 
   median over 64-px tiles of liver, kidney and spleen of the best local 2-D sub-pixel shift's NCC.
 austinman: AustinMan with its rig (--body, default ../shared/austinman/2mm; --rig, default austinman): anterior
   liver view, right-flank kidney view, left-flank spleen view (AUSTINMAN_VIEWS); rest and arms_raised_90; breathing
-  0.30 -> 0.31 and 0.50 -> 0.51 and a 1 degree chest bend; 1024^2, 40-px tiles.
+  0.30 -> 0.31 and 0.50 -> 0.51 and 1 degree steps of the chest joint about its x axis (a sideways bend) and its y
+  axis (a forward bend), probe still (snapped to the skin in the first frame, held there for the second);
+  2048^2, 5 mm (56 px) tiles searched +-20 px.
 cost: the two bench_scan binaries alternating, --rounds times each, their static and posed medians.
 Needs numpy, scipy and pillow (pip install numpy scipy pillow). Prints JSON.
 """
@@ -59,8 +61,18 @@ def best_1d(a, b, m, expect, axis):
     return max(ncc(shifted(a, s, axis), b, m) for s in np.arange(expect - 2, expect + 2.001, 0.05))
 
 
+def tile_at(a, y, x, th, tw):
+    """The th x tw tile of a whose corner is at the sub-pixel position (y, x), bilinearly interpolated."""
+    iy, ix = int(np.floor(y)), int(np.floor(x))
+    fy, fx = y - iy, x - ix
+    p = a[iy:iy + th + 1, ix:ix + tw + 1]
+    return (1 - fy) * (1 - fx) * p[:-1, :-1] + (1 - fy) * fx * p[:-1, 1:] + fy * (1 - fx) * p[1:, :-1] + fy * fx * p[1:, 1:]
+
+
 def best_local(a, b, m, tile=64, reach=6):
-    """Median over tiles (mostly inside m) of the best 2-D shift's NCC: integer search, then 0.1 px."""
+    """Median over tiles (mostly inside m) of the best 2-D shift's NCC: the integer shift within +-reach px from
+    the normalised cross-correlation (FFT), then 0.1 px steps within +-1 px of it (bilinear, masked NCC)."""
+    from scipy.signal import fftconvolve
     out = []
     h, w = a.shape
     for y in range(reach + 1, h - tile - reach - 1, tile):
@@ -71,17 +83,23 @@ def best_local(a, b, m, tile=64, reach=6):
             bt = b[y:y + tile, x:x + tile]
 
             def at(dy, dx):
-                iy, ix = int(np.floor(dy)), int(np.floor(dx))
-                fy, fx = dy - iy, dx - ix
-                p = a[y + iy:y + iy + tile + 1, x + ix:x + ix + tile + 1]
-                v = ((1 - fy) * (1 - fx) * p[:-1, :-1] + (1 - fy) * fx * p[:-1, 1:] + fy * (1 - fx) * p[1:, :-1]
-                     + fy * fx * p[1:, 1:])
-                return ncc(v, bt, mm)
+                return ncc(tile_at(a, y + dy, x + dx, tile, tile), bt, mm)
 
-            best, by, bx = max((at(dy, dx), dy, dx) for dy in range(-reach, reach + 1) for dx in range(-reach, reach + 1))
+            win = a[y - reach:y + tile + reach, x - reach:x + tile + reach]
+            t = bt - bt.mean()
+            num = fftconvolve(win, t[::-1, ::-1], mode="valid")
+            ones = np.ones_like(t)
+            s1 = fftconvolve(win, ones, mode="valid")
+            s2 = fftconvolve(win * win, ones, mode="valid")
+            var = np.maximum(s2 - s1 * s1 / t.size, 1e-30)
+            score = num / np.sqrt(var * (t * t).sum())
+            iy, ix = np.unravel_index(int(np.argmax(score)), score.shape)
+            by, bx = iy - reach, ix - reach
+            best = at(by, bx)
             for dy in np.arange(by - 1, by + 1.001, 0.1):
                 for dx in np.arange(bx - 1, bx + 1.001, 0.1):
-                    best = max(best, at(dy, dx))
+                    if -reach <= dy <= reach and -reach <= dx <= reach:
+                        best = max(best, at(dy, dx))
             out.append(best)
     return float(np.median(out)) if out else float("nan"), len(out)
 
@@ -137,9 +155,11 @@ def curves(cli, out_dir):
 # view is its coronal long axis; +15 dB gain (a deep, hypoechoic organ: half its pixels are under the 60 dB floor at
 # 0 dB). Spleen (centroid 278.5, 435.9, 1331.0): left flank, beam -y, lateral along its long axis (0.45, 0.68, -0.57)
 # less the beam part; +10 dB. The rays from the centroids to those skin points cross no bone, lung or gas in the
-# centroid's axial slice (the sector's edges do: ribs, lung).
+# centroid's axial slice (the sector's edges do: ribs, lung). The liver view's plane sits 0.37 mm off a voxel face
+# (y = 269 is one: there the nearest-voxel labels of the whole plane flip with any tiny move) and takes +20 dB (at
+# 0 dB 27-57 % of its liver pixels below 45 mm depth lie under the 60 dB floor, which makes the NCC meaningless).
 AUSTINMAN_VIEWS = (
-    ("liver", ["--at", "400,269,1330", "--beam", "-1,0,0", "--lateral", "0,0,1"], ((LIVER, "liver"),)),
+    ("liver", ["--at", "400,269.37,1330", "--beam", "-1,0,0", "--lateral", "0,0,1", "--gain-db", "20"], ((LIVER, "liver"),)),
     ("kidney", ["--at", "312,194,1247", "--beam", "0,1,0", "--lateral", "-0.455,0,0.891", "--gain-db", "15"],
      ((KIDNEY, "kidney"),)),
     ("spleen", ["--at", "278,491,1331", "--beam", "0,-1,0", "--lateral", "0.62,0,-0.785", "--gain-db", "10"],
@@ -149,47 +169,57 @@ POSE_JOINTS = {"rest": {}, "arms_raised_90": {"upper_arm.L": {"euler_deg": [90, 
                                               "upper_arm.R": {"euler_deg": [-90, 0, 0]}}}
 
 
-def austinman(cli, out_dir, body, rig="austinman"):
-    """Per view, pose and step: the median over 40-px tiles of the organ (eroded 5 px) of the NCC after each tile's
-    best 2-D sub-pixel shift (ncc: as is, over the whole organ). Steps: breath 0.30 -> 0.31 and 0.50 -> 0.51 (probe
-    still), and the chest joint bent by 1 degree about its x axis at breath 0.30 (as tests/rig/gpu_speckle_motion.cpp
-    does for the phantom; pose files written to out_dir)."""
+def austinman(cli, out_dir, body, rig="austinman", poses=None):
+    """Per view, pose and step: the median over 5 mm tiles of the organ (eroded 10 px) of the NCC after each tile's
+    best 2-D sub-pixel shift (ncc: as is, over the whole organ). The probe is snapped to the skin in the first frame
+    and held at that placement for the second ("probe still": a face riding the skin would add its own move).
+    Steps: breath 0.30 -> 0.31 and 0.50 -> 0.51, and the chest joint turned by 1 degree about its x axis (a sideways
+    bend: for the sagittal liver view mostly out of the image plane) and its y axis (a forward bend: in the liver
+    view's plane), at breath 0.30; pose files written to out_dir."""
     rows = []
-    common = ["--probe", "convex", "--snap-to-skin", "--depth-mm", "180", "--image", "1024,1024"]
+    common = ["--probe", "convex", "--depth-mm", "180", "--image", "2048,2048"]
     bent = {}
     for pose, joints in POSE_JOINTS.items():
-        path = os.path.join(out_dir, f"{pose}_chest1.json")
-        with open(path, "w") as f:
-            json.dump({"name": f"{pose}_chest1", "joints": {**joints, "chest": {"euler_deg": [1, 0, 0]}}}, f)
-        bent[pose] = path
+        for axis, euler in (("x", [1, 0, 0]), ("y", [0, 1, 0])):
+            path = os.path.join(out_dir, f"{pose}_chest1{axis}.json")
+            with open(path, "w") as f:
+                json.dump({"name": f"{pose}_chest1{axis}", "joints": {**joints, "chest": {"euler_deg": euler}}}, f)
+            bent[pose, axis] = path
 
-    def one(tag, view, pose, phase):
+    def one(tag, view, pose, phase, at=None):
         out, lab = os.path.join(out_dir, tag + ".png"), os.path.join(out_dir, tag + "_labels.png")
+        place = ["--snap-to-skin"] if at is None else ["--at", ",".join(f"{v:.6f}" for v in at)]
+        args = list(view)
+        if at is not None:  # the held placement replaces the view's start point
+            k = args.index("--at")
+            del args[k:k + 2]
         j = json.loads(subprocess.run([cli, "scan", body, "--rig", rig, "--pose", pose, "--breath", f"{phase:.2f}",
-                                       *common, *view, "--out", out, "--labels", lab, "--json"],
+                                       *common, *args, *place, "--out", out, "--labels", lab, "--json"],
                                       check=True, capture_output=True, text=True).stdout)
         img = np.asarray(Image.open(out), dtype=np.float64)
         db = j["parameters"]["dynamic_range_db"]
         return 10 ** ((img / 255.0 - 1.0) * db / 20.0), np.asarray(Image.open(lab)), img, j
 
     for vname, view, organs in AUSTINMAN_VIEWS:
-        for pose in POSE_JOINTS:
+        for pose in poses or POSE_JOINTS:
             steps = [(f"breath {p0:.2f}->{p0 + 0.01:.2f}", pose, p0, pose, p0 + 0.01) for p0 in (0.30, 0.50)]
-            steps.append(("chest 0->1 deg (breath 0.30)", pose, 0.30, bent[pose], 0.30))
+            steps += [(f"chest 0->1 deg about {axis} (breath 0.30)", pose, 0.30, bent[pose, axis], 0.30) for axis in "xy"]
             for si, (what, pose0, ph0, pose1, ph1) in enumerate(steps):
                 tag = f"{vname}_{pose}_{si}"
                 a, la, raw, ja = one(tag + "_a", view, pose0, ph0)
-                b, _, _, _ = one(tag + "_b", view, pose1, ph1)
+                held = ja["placement"]["position_mm"]
+                b, _, _, _ = one(tag + "_b", view, pose1, ph1, at=held)
                 for label, name in organs:
-                    m = ndimage.binary_erosion(la == label, iterations=5)
-                    med, n = best_local(a, b, m, tile=40, reach=8)
+                    m = ndimage.binary_erosion(la == label, iterations=10)
+                    med, n = best_local(a, b, m, tile=56, reach=20)
                     rows.append({"view": vname, "pose": pose, "step": what, "organ": name, "organ_px": int(m.sum()),
                                  "tiles": n, "ncc_local_aligned_median": None if n == 0 else round(med, 3),
                                  "ncc": round(ncc(a, b, m), 3) if m.any() else None,
                                  "floor_frac": round(float((raw[m] == 0).mean()), 3) if m.any() else None,
                                  "sat_frac": round(float((raw[m] == 255).mean()), 3) if m.any() else None,
-                                 "probe_at": [round(v, 2) for v in ja["placement"]["position_mm"]],
-                                 "image": os.path.join(out_dir, tag + "_a.png")})
+                                 "probe_at": [round(v, 3) for v in held],
+                                 "image": os.path.join(out_dir, tag + "_a.png")}, )
+                print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
     return rows
 
 
@@ -220,6 +250,7 @@ def main():
     ap.add_argument("what", choices=("curves", "austinman", "cost"))
     ap.add_argument("--body", default="../shared/austinman/2mm")
     ap.add_argument("--rig", default="austinman", help="austinman: the rig (a name or a .gltf)")
+    ap.add_argument("--poses", default=",".join(POSE_JOINTS), help="austinman: comma-separated, of " + ", ".join(POSE_JOINTS))
     ap.add_argument("--cli", default="build/plugins/cli/sonovox")
     ap.add_argument("--out", default=None)
     ap.add_argument("--before")
@@ -234,7 +265,11 @@ def main():
     elif a.what == "austinman":
         out_dir = a.out or tempfile.mkdtemp(prefix="speckle_austinman_")
         os.makedirs(out_dir, exist_ok=True)
-        print(json.dumps(austinman(a.cli, out_dir, a.body, a.rig), indent=1))
+        poses = a.poses.split(",")
+        unknown = [p for p in poses if p not in POSE_JOINTS]
+        if unknown:
+            sys.exit(f"--poses: unknown {', '.join(unknown)} (known: {', '.join(POSE_JOINTS)})")
+        print(json.dumps(austinman(a.cli, out_dir, a.body, a.rig, poses), indent=1))
     else:
         if not a.before or not a.after:
             sys.exit("cost needs --before and --after (two bench_scan binaries)")

@@ -266,6 +266,20 @@ glm::dvec3 RestMapper::forward(const glm::dvec3& rest_mm) const {
   return forward_point(*impl_->field, impl_->deformation, rest_mm);
 }
 
+glm::dvec3 RestMapper::map_as_owner(const glm::dvec3& posed_mm, int owner, const glm::dvec3& start_mm) const {
+  const Impl& m = *impl_;
+  glm::dvec3 q = start_mm;
+  for (int it = 0; it < 64; ++it) {
+    const JointWeights w = m.field->weights_for_owner(owner, q);
+    const glm::dvec3 next = glm::dvec3(glm::inverse(blended_matrix(m.deformation, w)) * glm::dvec4(posed_mm, 1.0)) -
+                            breath_offset(m.deformation.breath, q);
+    const double step = glm::length(next - q);
+    q = next;
+    if (step < 1e-9) break;
+  }
+  return q;
+}
+
 std::optional<glm::dvec3> RestMapper::map(const glm::dvec3& p) const {
   const Impl& m = *impl_;
   if (m.mode == MappingMode::Inverse) {

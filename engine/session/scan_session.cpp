@@ -44,15 +44,37 @@ Result<ProbePlacement> snap_to_posed_skin(const RestMapper& mapper, const LabelV
   };
   const double step = 0.5 * body.voxel_mm();
   const bool inside = is_body(f.position_mm);
-  // In air: walk into the body to the first body point. Inside: walk back out to the last one.
+  // In air: walk into the body to the first body point. Inside: walk back out to the first air point.
   const double dir = inside ? -1.0 : 1.0;
   for (double t = step; t <= search_mm; t += step) {
     const glm::dvec3 p = f.position_mm + dir * t * f.beam;
-    if (is_body(p) != inside) {
-      ProbePlacement out = placement;
-      out.position_mm = inside ? p + step * f.beam : p;
-      return out;
+    if (is_body(p) == inside) continue;
+    const glm::dvec3 p_in = inside ? p - dir * step * f.beam : p;
+    const glm::dvec3 p_out = inside ? p : p - dir * step * f.beam;
+    ProbePlacement out = placement;
+    // The skin there is the smooth surface body_occupancy = 1/2 carried by the owner of the body point
+    // found: map() stops at the body's voxels, the surface lies up to half a voxel beyond them at the
+    // staircase's inner corners. Searched a voxel either side of the step, then bisected.
+    const glm::dvec3 q_in = *mapper.map(p_in);
+    const int owner = mapper.field().owner_at_world(q_in);
+    auto smooth_body = [&](const glm::dvec3& x) {
+      return body_occupancy(body, mapper.map_as_owner(x, owner, q_in)) >= 0.5;
+    };
+    const double sub = 0.125 * body.voxel_mm();
+    glm::dvec3 prev = p_in - body.voxel_mm() * f.beam;
+    if (!smooth_body(prev)) {
+      for (int k = 1; k <= 16; ++k) {
+        const glm::dvec3 x = prev + sub * f.beam;
+        if (smooth_body(x)) {
+          out.position_mm = bisect_surface(smooth_body, x, prev);
+          return out;
+        }
+        prev = x;
+      }
     }
+    // No smooth crossing near the step (a sliver thinner than a voxel): the voxels' own boundary, bisected.
+    out.position_mm = bisect_surface(is_body, p_in, p_out);
+    return out;
   }
   return fail(ErrorCode::NotFound, "snap to skin: no posed skin within ", search_mm, " mm along the beam from (",
               f.position_mm.x, ", ", f.position_mm.y, ", ", f.position_mm.z, ")");

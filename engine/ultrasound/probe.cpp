@@ -206,27 +206,45 @@ FanGeometry fan_geometry(const ProbeDesc& p) {
   return g;
 }
 
+double body_occupancy(const LabelVolume& body, const glm::dvec3& p_mm) {
+  const glm::dvec3 g = body.world_to_index(p_mm);
+  const glm::dvec3 f0 = glm::floor(g);
+  const glm::ivec3 i0(f0);
+  const glm::dvec3 t = g - f0;
+  double occ = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    const glm::ivec3 o(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+    const double w = (o.x ? t.x : 1.0 - t.x) * (o.y ? t.y : 1.0 - t.y) * (o.z ? t.z : 1.0 - t.z);
+    if (w > 0.0 && body.label_at(i0 + o) != 0) occ += w;
+  }
+  return occ;
+}
+
+glm::dvec3 bisect_surface(const std::function<bool(const glm::dvec3&)>& inside, glm::dvec3 in_mm, glm::dvec3 out_mm) {
+  while (glm::length(out_mm - in_mm) > 1e-6) {
+    const glm::dvec3 mid = 0.5 * (in_mm + out_mm);
+    (inside(mid) ? in_mm : out_mm) = mid;
+  }
+  return in_mm;
+}
+
 Result<ProbePlacement> snap_to_skin(const LabelVolume& body, const ProbePlacement& placement, double search_mm) {
   SVX_TRY(validate(placement));
   const glm::dvec3 b = glm::normalize(placement.beam);
   const double step = 0.25 * body.voxel_mm();
   const glm::dvec3 p0 = placement.position_mm;
-  const bool inside = body.label_at_world(p0) != 0;
-  // Forward from air: the first non-air point. Backward from inside: the last non-air point before air.
+  auto is_body = [&](const glm::dvec3& p) { return body_occupancy(body, p) >= 0.5; };
+  const bool inside = is_body(p0);
+  // Forward from air to the first non-air point, or backward from inside to the first air point; then the
+  // bracket of that step is bisected to the surface.
   const double dir = inside ? -1.0 : 1.0;
   for (double s = step; s <= search_mm; s += step) {
     const glm::dvec3 q = p0 + dir * s * b;
-    const bool tissue = body.label_at_world(q) != 0;
-    if (inside && !tissue) {
-      ProbePlacement out = placement;
-      out.position_mm = q + step * b;
-      return out;
-    }
-    if (!inside && tissue) {
-      ProbePlacement out = placement;
-      out.position_mm = q;
-      return out;
-    }
+    if (is_body(q) == inside) continue;
+    const glm::dvec3 prev = q - dir * step * b;
+    ProbePlacement out = placement;
+    out.position_mm = inside ? bisect_surface(is_body, prev, q) : bisect_surface(is_body, q, prev);
+    return out;
   }
   return fail(ErrorCode::NotFound, "snap to skin: no skin surface within ", search_mm, " mm of (", p0.x, ", ", p0.y,
               ", ", p0.z, ") along the beam axis");

@@ -75,7 +75,7 @@ struct Scanner::Impl {
   VkDescriptorSet sets[kStageCount] = {};
   gpu::TimestampPool timer;
   Shape shape;
-  gpu::Buffer points, samples, iq_a, iq_b, line_labels, envelope, log_image, pixels, weights;
+  gpu::Buffer points, samples, iq_a, iq_b, line_labels, envelope, baseband, pixels, weights;
   std::shared_ptr<PointMapping> mapping = std::make_shared<IdentityMapping>();
 
   Status ensure_buffers(const Shape& s);
@@ -148,7 +148,7 @@ Status Scanner::Impl::ensure_buffers(const Shape& s) {
       {&iq_b, s.bins * 16, gpu::MemoryKind::DeviceLocal, "us iq b"},
       {&line_labels, s.bins * 4, gpu::MemoryKind::HostVisible, "us line labels"},
       {&envelope, s.bins * 4, gpu::MemoryKind::HostVisible, "us envelope"},
-      {&log_image, s.bins * 4, gpu::MemoryKind::DeviceLocal, "us log image"},
+      {&baseband, s.bins * 8, gpu::MemoryKind::DeviceLocal, "us baseband"},
       {&pixels, s.pixels * 4, gpu::MemoryKind::HostVisible, "us pixels"},
       {&weights, s.display_samples * shader::kUsLateralStride * 4, gpu::MemoryKind::HostVisible, "us lateral weights"},
   };
@@ -166,8 +166,8 @@ Status Scanner::Impl::ensure_buffers(const Shape& s) {
       {{0, &params}, {1, &grid}, {2, &tissues}, {3, &points}, {4, &samples}},
       {{0, &params}, {1, &samples}, {2, &iq_a}, {3, &line_labels}},
       {{0, &params}, {1, &taps}, {2, &iq_a}, {3, &iq_b}},
-      {{0, &params}, {1, &iq_b}, {2, &envelope}, {3, &log_image}, {4, &weights}},
-      {{0, &params}, {1, &log_image}, {2, &line_labels}, {3, &pixels}},
+      {{0, &params}, {1, &iq_b}, {2, &envelope}, {3, &baseband}, {4, &weights}},
+      {{0, &params}, {1, &baseband}, {2, &line_labels}, {3, &pixels}},
       {{0, &params}, {1, &grid}, {2, &tissues}, {3, &points}, {4, &samples}},
   };
   for (int k = 0; k < kStageCount; ++k) {

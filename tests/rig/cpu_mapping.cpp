@@ -1,10 +1,14 @@
 // The posed -> rest mapping on the CPU: the inverse mapping round-trips in every reference pose and at
 // full breath, the seed's sphere and hull methods work in the rest pose, and bad input is refused.
+#include <algorithm>
+
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/generators/catch_generators.hpp>
 
 #include "mapping_fixture.h"
 #include "rig/rig_map_internal.h"
+#include "sonovox/session/scan_session.h"
+#include "sonovox/ultrasound/probe.h"
 
 using namespace sonovox;
 
@@ -213,4 +217,39 @@ TEST_CASE("a mapper refuses a deformation of another rig and bad options", "[map
   auto hull = RestMapper::create(fx.posed->field(), fx.posed->deformation(), MappingMode::Hull, nullptr);
   REQUIRE_FALSE(hull);
   CHECK(hull.error().message.find("skin mesh") != std::string::npos);
+}
+
+TEST_CASE("snapping to the posed skin follows it continuously as the pose changes by small steps", "[mapping]") {
+  // The chest bent 0 -> 1 degree in 0.05-degree steps under a probe held still over the left flank, its beam
+  // oblique to the skin: the skin under it slides and the face must follow in small, even steps (the
+  // stepped walk moved it only in half-voxel jumps, 1.5 mm at this voxel size, or not at all).
+  auto& fx = test::phantom_rig();
+  const ProbePlacement held{.position_mm = {-40.0, 260.0, 1150.0}, .beam = {0.3, -1.0, 0.2}, .lateral = {1.0, 0.3, 0.0}};
+  std::vector<double> along, steps;
+  for (int k = 0; k <= 20; ++k) {
+    Pose pose;
+    pose.rotations["chest"] = quat_from_euler_deg({0.05 * k, 0.0, 0.0});
+    REQUIRE(fx.posed->set_pose(pose, {.model = BreathModel::None}));
+    auto mapper = fx.posed->mapper(MappingMode::Inverse);
+    REQUIRE(mapper);
+    auto at = snap_to_posed_skin(*mapper, fx.body, held);
+    REQUIRE(at);
+    const glm::dvec3 b = glm::normalize(held.beam);
+    along.push_back(glm::dot(at->position_mm - held.position_mm, b));
+    // On the posed skin: a little inside maps to body, a voxel outside does not.
+    const auto in = mapper->map(at->position_mm + 0.2 * b);
+    REQUIRE(in);
+    CHECK(fx.body.label_at_world(*in) != 0);
+    const auto out = mapper->map(at->position_mm - test::kMapTestVoxelMm * b);
+    CHECK((!out || body_occupancy(fx.body, *out) < 0.5));
+    if (k > 0) steps.push_back(std::abs(along[size_t(k)] - along[size_t(k) - 1]));
+  }
+  std::vector<double> sorted = steps;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted[sorted.size() / 2], largest = sorted.back();
+  INFO("face moved " << along.back() - along.front() << " mm along the beam; steps median " << median << ", largest "
+                     << largest);
+  CHECK(std::abs(along.back() - along.front()) > 0.2);  // the skin did slide under the probe
+  CHECK(largest <= 4.0 * median + 0.05);
+  set_named_pose(fx, "rest");
 }

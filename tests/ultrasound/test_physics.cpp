@@ -167,3 +167,33 @@ TEST_CASE("a boundary behind 50 mm of 1450 m/s tissue shows 3.1 mm deeper (withi
   CHECK(std::abs(right - 50.0) <= 0.5);
   SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
 }
+
+TEST_CASE("an interface echo moves with the tissue by fractions of a sample (not in sample steps)", "[vulkan]") {
+  auto ctx = gpu::test::make_test_context();
+  // Two scatter-free tissues at the same speed (no range distortion), the boundary at 40 mm depth (a
+  // voxel face); the probe lowered by off-grid fractions of a sample (0.068 mm): the echo must come up
+  // by the same amount. Before the interface was placed by bisection it sat on the sample grid.
+  const TissueRow upper{1, "Upper", 1540, 1000, 0.0, 0.0, 0.0};
+  const TissueRow lower{2, "Lower", 1540, 1300, 0.0, 0.0, 0.0};
+  auto label = [](double, double, double depth) -> uint8_t { return depth >= 40 ? 2 : 1; };
+  const LabelVolume body = make_block(20, 10, 0.5, label, make_table({upper, lower}));
+  auto scanner = SVX_REQUIRE_OK(Scanner::create(ctx, body));
+  const ProbeDesc p = linear_probe(20, 41, 70, 1024, 5.0);
+  auto depth_at = [&](double lowered_mm) {
+    ProbePlacement at = top_placement(0.0137);
+    at.position_mm.z -= lowered_mm;
+    const UltrasoundFrame f = require_scan(scanner, p, at);
+    double sum = 0;
+    for (uint32_t l = 10; l <= 30; ++l) sum += peak_depth_mm(f, p, l, 35, 45);
+    return sum / 21.0;
+  };
+  const double d0 = depth_at(0.0);
+  INFO("echo at " << d0 << " mm (interface at 40 mm)");
+  CHECK(std::abs(d0 - 40.0) <= 0.05);
+  for (double lowered : {0.0123, 0.0291, 0.0417, 0.0538, 0.0652}) {
+    const double d = depth_at(lowered);
+    INFO("lowered " << lowered << " mm: echo at " << d << " mm, moved " << d0 - d);
+    CHECK(std::abs((d0 - d) - lowered) <= 0.008);
+  }
+  SVX_REQUIRE_NO_VALIDATION_MESSAGES(ctx);
+}

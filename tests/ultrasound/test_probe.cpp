@@ -122,6 +122,31 @@ TEST_CASE("snap to skin puts the face on the first tissue along the beam, from o
   CHECK(miss.error().code == ErrorCode::NotFound);
 }
 
+TEST_CASE("snap to skin follows a sloped, voxel-stepped skin continuously, on its smooth surface", "[cpu]") {
+  // A skin plane at depth 10 + 0.3 x (mm), stored as 1 mm voxels: a staircase of 1/0.3 mm terraces. The
+  // probe looking straight down from off-grid points 0.037 mm apart: the face must land within half a voxel
+  // of the plane and move continuously, as a skin does (the trilinear iso-surface undulates about the plane
+  // with slopes up to ~2, so 0.037 mm of x moves it at most ~0.075 mm), never by a step of the walk (the
+  // stepped walk jumped a quarter voxel, 0.25 mm, at a time).
+  const TissueTable table = test::make_table({{1, "Soft", 1540, 1060, 0.5, 1, 1}});
+  const LabelVolume body = test::make_block(
+      20, 20, 1.0, [](double x, double, double depth) { return uint8_t(depth >= 10.0 + 0.3 * x ? 1 : 0); }, table);
+  double prev = 0.0, worst_jump = 0.0, worst_off = 0.0;
+  for (int k = 0; k <= 160; ++k) {
+    const double x = -3.0 + 0.0371 * k;
+    auto s = snap_to_skin(body, {.position_mm = {x, 0.413, test::kTopMm + 5.0}, .beam = {0, 0, -1}, .lateral = {1, 0, 0}});
+    REQUIRE(s.ok());
+    const double depth = test::kTopMm - s->position_mm.z;
+    worst_off = std::max(worst_off, std::abs(depth - (10.0 + 0.3 * x)));
+    if (k > 0) worst_jump = std::max(worst_jump, std::abs(depth - prev));
+    prev = depth;
+    CHECK(body_occupancy(body, s->position_mm) >= 0.5);
+  }
+  INFO("largest departure from the plane " << worst_off << " mm; largest step " << worst_jump << " mm");
+  CHECK(worst_off <= 0.5);
+  CHECK(worst_jump <= 0.1);
+}
+
 TEST_CASE("PSF model: a peak-normalised axial pulse that shortens with frequency; lateral width set by the focus", "[cpu]") {
   ProbeDesc p = probe_preset(ProbeType::Linear);
   p.depth_mm = 40;

@@ -88,6 +88,10 @@ class RestMapper {
   std::optional<glm::dvec3> map(const glm::dvec3& posed_mm) const;
   // The forward deformation F(q) = sum_j w_j(q) M_j (q + breath(q)) with the field's weights.
   glm::dvec3 forward(const glm::dvec3& rest_mm) const;
+  // The rest point q with F_owner(q) = posed_mm, where F_owner weighs q as if `owner` (a joint index) owned
+  // it: one smooth map, defined in the air beside the body too (map() answers only inside it). Fixed-point
+  // iteration from `start_mm` (a nearby rest point) to 1e-9 mm. For surfaces near a known body point.
+  glm::dvec3 map_as_owner(const glm::dvec3& posed_mm, int owner, const glm::dvec3& start_mm) const;
 
   const std::vector<BoneSphere>& spheres() const;  // sphere mode
   const std::vector<BoneHull>& hulls() const;      // hull mode

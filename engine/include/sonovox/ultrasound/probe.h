@@ -8,6 +8,7 @@
 //   if (Status st = validate(probe, at); !st) ...
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -86,11 +87,19 @@ Status validate(const ProbeDesc& probe, const ProbePlacement& placement);
 // Precondition: validate(placement) passed.
 ProbeFrame make_probe_frame(const ProbePlacement& placement);
 
-// Moves the probe along its beam axis so the face touches the skin: the first non-air voxel along the
-// beam line (searched forward when the face is in air, backward when it is inside the body). NotFound
-// when no skin lies within search_mm.
+// Moves the probe along its beam axis so the face touches the skin: where the beam line enters the body
+// (searched forward when the face is in air, backward when it is inside the body), in steps of a quarter
+// voxel and then bisected to 1e-6 mm. The skin is the smooth surface body_occupancy = 1/2 (the one marching
+// cubes draws), not the voxels' staircase, so the face follows a skin that moves or slides continuously (a
+// breathing or posed body) instead of jumping between terraces. NotFound when no skin lies within search_mm.
 Result<ProbePlacement> snap_to_skin(const LabelVolume& body, const ProbePlacement& placement,
                                     double search_mm = 1000.0);
+// The body's indicator (label != 0) interpolated trilinearly between voxel centres at p: 0 in air, 1 deep in
+// the body, 1/2 on the smooth skin surface.
+double body_occupancy(const LabelVolume& body, const glm::dvec3& p_mm);
+// The inside end of the bracket left after bisecting the segment in_mm (inside) -> out_mm (outside) until it
+// is under 1e-6 mm long: the surface point of `inside` on the segment, never outside.
+glm::dvec3 bisect_surface(const std::function<bool(const glm::dvec3&)>& inside, glm::dvec3 in_mm, glm::dvec3 out_mm);
 
 // The fan's place in the output image (what `sonovox scan --json` reports as "fan"). Plane coordinates:
 // u along the lateral axis, v along the beam from the face centre; pixel (x, y)'s centre is at
