@@ -107,8 +107,13 @@ int score(const Args& a) {
     placement = *snapped;
   }
   const ExerciseScore s = score_geometry(*spec, *target, spec->probe, placement);
+  const std::vector<ExerciseHint> hints = exercise_hints(*spec, *target, placement);
   if (a.has("--json")) {
     nlohmann::json j = score_json(s);
+    static const char* kKinds[] = {"rotate", "tilt", "rock", "slide"};
+    j["hints"] = nlohmann::json::array();
+    for (const ExerciseHint& h : hints)
+      j["hints"].push_back({{"kind", kKinds[int(h.kind)]}, {"axis", vec(h.axis)}, {"amount", h.amount}, {"text", h.text}});
     j["exercise"] = spec->id;
     j["placement"] = {{"position_mm", vec(placement.position_mm)}, {"beam", vec(placement.beam)},
                       {"lateral", vec(placement.lateral)}};
@@ -120,6 +125,7 @@ int score(const Args& a) {
               << spec->pass_score << "): plane " << s.plane_angle_deg << " deg, " << s.plane_distance_mm
               << " mm off it, target " << s.centre_offset_mm << " mm from the image centre, marker "
               << s.marker_angle_deg << " deg\n";
+    for (const ExerciseHint& h : hints) std::cout << "  hint: " << h.text << "\n";
   }
   return 0;
 }

@@ -1,4 +1,5 @@
 // The `sonovox` command: JSON fields, exit codes, error messages on stderr, nothing half-written.
+#include <cmath>
 #include <fstream>
 
 #include <catch2/catch_test_macros.hpp>
@@ -161,6 +162,12 @@ TEST_CASE("exercise list resolves every shipped view on the phantom; score repor
   CHECK(good["components"]["plane_angle_deg"].get<double>() < 30.0);
   CHECK(good["score"].get<double>() > turned["score"].get<double>() + 30.0);
   CHECK(turned["components"]["plane_angle_deg"].get<double>() > 60.0);
+  // The turned probe gets hints; the first is the rotation back, about the beam by about 90 degrees.
+  REQUIRE(turned["hints"].is_array());
+  REQUIRE_FALSE(turned["hints"].empty());
+  CHECK(turned["hints"][0]["kind"] == "rotate");
+  CHECK(std::abs(std::abs(turned["hints"][0]["amount"].get<double>()) - 90.0) < 30.0);
+  CHECK_THAT(turned["hints"][0]["text"].get<std::string>(), ContainsSubstring("rotate the probe"));
   auto unknown = run_command(cli() + " exercise score phantom:8 --exercise no_such --at 0,0,0 --beam 1,0,0 --lateral 0,1,0 2>&1");
   CHECK(unknown.exit_code == 3);  // not found, like a missing body
   CHECK_THAT(unknown.out, ContainsSubstring("no exercise 'no_such'"));

@@ -3,7 +3,9 @@
 // on the skin); the geometric score against its definition (Gaussian components) at random angles and
 // offsets through the target, falling monotonically with the plane's angle.
 #include <cmath>
+#include <optional>
 #include <random>
+#include <utility>
 
 #include <catch2/catch_approx.hpp>
 #include <catch2/catch_test_macros.hpp>
@@ -53,6 +55,17 @@ ProbePlacement ideal(const ExerciseSpec& spec, const ExerciseTarget& t) {
   glm::dvec3 beam = glm::normalize(glm::cross(n, lateral));  // in the plane, perpendicular to +x
   if (glm::dot(beam, t.window_outward) > 0) beam = -beam;    // into the body from the window's side
   return {.position_mm = t.centre_mm - 0.5 * spec.probe.depth_mm * beam, .beam = beam, .lateral = lateral};
+}
+
+// kGood resolved on the phantom at 4 mm.
+std::pair<std::optional<ExerciseSpec>, std::optional<ExerciseTarget>> good_view() {
+  auto body = make_phantom({.voxel_mm = 4.0});
+  REQUIRE(body.ok());
+  auto spec = parse_exercise(kGood, "x.json");
+  REQUIRE(spec.ok());
+  auto t = resolve_exercise(*spec, *body);
+  REQUIRE(t.ok());
+  return {*spec, *t};
 }
 
 double gauss(double x, double tol) { return std::exp(-0.5 * (x / tol) * (x / tol)); }
@@ -121,12 +134,7 @@ TEST_CASE("exercise files: bad ones are refused naming the field", "[cpu]") {
 }
 
 TEST_CASE("the geometric score is its definition: Gaussian in the plane's angle, distance and offset, monotonic in the angle", "[cpu]") {
-  auto body = make_phantom({.voxel_mm = 4.0});
-  REQUIRE(body.ok());
-  auto spec = parse_exercise(kGood, "x.json");
-  REQUIRE(spec.ok());
-  auto t = resolve_exercise(*spec, *body);
-  REQUIRE(t.ok());
+  const auto [spec, t] = good_view();
   const ProbePlacement at = ideal(*spec, *t);
   const ExerciseScore best = score_geometry(*spec, *t, spec->probe, at);
   CHECK(best.score == Catch::Approx(100.0).margin(1e-6));
@@ -179,4 +187,73 @@ TEST_CASE("the shipped curriculum resolves on AustinMan 2 mm with the anatomy wh
   auto body = load_body(folder);
   REQUIRE(body.ok());
   check_curriculum(*body, "AustinMan 2 mm");
+}
+
+TEST_CASE("following the hints reaches every shipped view from random nearby starts", "[cpu]") {
+  auto body = make_phantom({.voxel_mm = 4.0});
+  REQUIRE(body.ok());
+  std::mt19937 rng(91);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const std::string& id : exercise_names()) {
+    INFO(id);
+    auto spec = load_exercise(id);
+    REQUIRE(spec.ok());
+    auto t = resolve_exercise(*spec, *body);
+    REQUIRE(t.ok());
+    const ProbePlacement best = ideal(*spec, *t);
+    CHECK(exercise_hints(*spec, *t, best).empty());  // at the view: nothing to do
+    for (int trial = 0; trial < 8; ++trial) {
+      // Turned 10-35 degrees about a random axis through the face and slid 5-25 mm along the skin (across
+      // the beam: the face stays on the skin, so the target's depth does not change).
+      const glm::dvec3 b = glm::normalize(best.beam);
+      glm::dvec3 axis(u(rng), u(rng), u(rng)), slide(u(rng), u(rng), u(rng));
+      axis = glm::normalize(axis);
+      slide -= glm::dot(slide, b) * b;
+      slide = glm::normalize(slide) * (15.0 + 10.0 * u(rng));
+      const double deg = 22.5 + 12.5 * u(rng);
+      ProbePlacement at = apply_hint(best, {ExerciseHint::Kind::Rotate, axis, deg, {}});
+      at.position_mm += slide;
+      const double start = score_geometry(*spec, *t, spec->probe, at).score;
+      for (int round = 0; round < 3; ++round)
+        for (const ExerciseHint& h : exercise_hints(*spec, *t, at)) {
+          CHECK_FALSE(h.text.empty());
+          at = apply_hint(at, h);
+        }
+      const ExerciseScore e = score_geometry(*spec, *t, spec->probe, at);
+      const double end = e.score;
+      INFO("trial " << trial << ": score " << start << " -> " << end << " (plane " << e.plane_angle_deg << " deg, "
+                    << e.plane_distance_mm << " mm off, " << e.centre_offset_mm << " mm from the centre, marker "
+                    << e.marker_angle_deg << " deg)");
+      CHECK(end >= spec->pass_score);
+    }
+  }
+}
+
+TEST_CASE("hints name the movement: a turn about the beam is one rotation back, an off-plane slide one slide", "[cpu]") {
+  const auto [spec, t] = good_view();
+  const ProbePlacement best = ideal(*spec, *t);
+  const ProbeFrame f = make_probe_frame(best);
+  // Turned 30 degrees clockwise (right-handed about the beam, seen from above): back is counter-clockwise.
+  const ProbePlacement turned = apply_hint(best, {ExerciseHint::Kind::Rotate, f.beam, 30.0, {}});
+  auto h = exercise_hints(*spec, *t, turned);
+  REQUIRE(h.size() == 1);
+  CHECK(h[0].kind == ExerciseHint::Kind::Rotate);
+  CHECK(h[0].amount == Catch::Approx(-30.0).margin(1e-6));
+  CHECK_THAT(h[0].text, ContainsSubstring("rotate the probe 30 deg counter-clockwise"));
+  CHECK_THAT(h[0].text, ContainsSubstring("marker toward the feet"));  // the file's marker: inferior
+  // 17 mm off the target's plane: one slide of 17 mm back onto it, named by the body direction.
+  ProbePlacement off = best;
+  off.position_mm -= 17.0 * f.elevation;
+  h = exercise_hints(*spec, *t, off);
+  REQUIRE(h.size() == 1);
+  CHECK(h[0].kind == ExerciseHint::Kind::Slide);
+  CHECK(h[0].amount == Catch::Approx(17.0).margin(1e-6));
+  CHECK(glm::dot(h[0].axis, f.elevation) == Catch::Approx(1.0).margin(1e-9));
+  CHECK_THAT(h[0].text, ContainsSubstring("slide 17 mm toward the"));
+  // Tilted 20 degrees about the lateral axis: one tilt back.
+  const ProbePlacement fanned = apply_hint(best, {ExerciseHint::Kind::Tilt, f.lateral, 20.0, {}});
+  h = exercise_hints(*spec, *t, fanned);
+  REQUIRE_FALSE(h.empty());
+  CHECK(h[0].kind == ExerciseHint::Kind::Tilt);
+  CHECK(h[0].amount == Catch::Approx(-20.0).margin(1e-6));
 }

@@ -118,4 +118,25 @@ struct ExerciseScore {
 ExerciseScore score_geometry(const ExerciseSpec& spec, const ExerciseTarget& target, const ProbeDesc& probe,
                              const ProbePlacement& placement);
 
+// One probe movement toward the target view, in the sonographer's words: rotate (about the beam, the probe
+// turning on the skin), tilt (about the probe's lateral axis: the image plane fans through the body), rock
+// (about the plane's normal: the beam swings within the plane), slide (along the skin, out of the plane or
+// along it). `axis` is the world rotation axis (rotate, tilt, rock) or the slide direction; `amount`
+// degrees (signed, right-handed about `axis`) or mm (>= 0).
+struct ExerciseHint {
+  enum class Kind { Rotate, Tilt, Rock, Slide } kind = Kind::Slide;
+  glm::dvec3 axis{0.0};
+  double amount = 0.0;
+  std::string text;  // "rotate the probe 35 deg clockwise (marker toward the head)", ...
+};
+// The movements that bring `placement` to the target: rotate (marker and the plane's trace on the skin),
+// tilt (the plane onto the target's), rock (the beam through the target centre), slide (onto the target's
+// plane), each left out when it is already within a quarter of the exercise's tolerance. Each is computed
+// on the placement the previous ones leave, so applied in order (apply_hint) they reach the view.
+std::vector<ExerciseHint> exercise_hints(const ExerciseSpec& spec, const ExerciseTarget& target,
+                                         const ProbePlacement& placement);
+// The placement after one hint: turned about its face's centre, or slid (the face may then be off the skin:
+// snap it again).
+ProbePlacement apply_hint(const ProbePlacement& placement, const ExerciseHint& hint);
+
 }  // namespace sonovox
