@@ -86,11 +86,12 @@ std::vector<ExerciseHint> exercise_hints(const ExerciseSpec& spec, const Exercis
       want = glm::normalize(want);
       const double deg = signed_angle(f.lateral, want, f.beam) * kDegPerRad;
       if (std::abs(deg) > min_deg) {
-        // Seen from above the skin (looking along the beam), a right-handed turn about it is clockwise.
+        // Seen from above the skin (looking along the beam), a right-handed turn about it is clockwise. The
+        // probe's orientation marker is on the side opposite the image's +x (assets/exercises/README.md).
         ExerciseHint h{ExerciseHint::Kind::Rotate, f.beam, deg, {}};
         h.text = format("rotate the probe %.0f deg %s", std::abs(deg), "") +
-                 (deg > 0 ? "clockwise" : "counter-clockwise") + " (seen from above; marker toward " +
-                 body_direction(want) + ")";
+                 (deg > 0 ? "clockwise" : "counter-clockwise") + " (seen from above; its marker toward " +
+                 body_direction(-want) + ")";
         hints.push_back(h);
         at = apply_hint(at, h);
       }

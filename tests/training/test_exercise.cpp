@@ -240,7 +240,8 @@ TEST_CASE("hints name the movement: a turn about the beam is one rotation back, 
   CHECK(h[0].kind == ExerciseHint::Kind::Rotate);
   CHECK(h[0].amount == Catch::Approx(-30.0).margin(1e-6));
   CHECK_THAT(h[0].text, ContainsSubstring("rotate the probe 30 deg counter-clockwise"));
-  CHECK_THAT(h[0].text, ContainsSubstring("marker toward the feet"));  // the file's marker: inferior
+  // The file's "marker": "inferior" puts the image's +x to the feet: the probe's marker to the head.
+  CHECK_THAT(h[0].text, ContainsSubstring("its marker toward the head"));
   // 17 mm off the target's plane: one slide of 17 mm back onto it, named by the body direction.
   ProbePlacement off = best;
   off.position_mm -= 17.0 * f.elevation;

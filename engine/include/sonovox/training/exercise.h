@@ -127,7 +127,7 @@ struct ExerciseHint {
   enum class Kind { Rotate, Tilt, Rock, Slide } kind = Kind::Slide;
   glm::dvec3 axis{0.0};
   double amount = 0.0;
-  std::string text;  // "rotate the probe 35 deg clockwise (marker toward the head)", ...
+  std::string text;  // "rotate the probe 35 deg clockwise (seen from above; its marker toward the head)", ...
 };
 // The movements that bring `placement` to the target: rotate (marker and the plane's trace on the skin),
 // tilt (the plane onto the target's), rock (the beam through the target centre), slide (onto the target's
