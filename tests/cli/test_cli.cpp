@@ -17,6 +17,16 @@ using Catch::Matchers::ContainsSubstring;
 using test::cli;
 using test::run_command;
 
+namespace {
+// `sonovox ARGS` exits with `code` and says `text` (stdout and stderr together).
+void check_refused(const std::string& args, int code, const std::string& text) {
+  INFO("sonovox " << args);
+  auto r = run_command(cli() + " " + args + " 2>&1");
+  CHECK(r.exit_code == code);
+  CHECK_THAT(r.out, ContainsSubstring(text));
+}
+}  // namespace
+
 TEST_CASE("info phantom:8 --json has the documented fields and matches the library") {
   auto r = run_command(cli() + " info phantom:8 --json");
   REQUIRE(r.exit_code == 0);
@@ -44,17 +54,11 @@ TEST_CASE("bad bodies and arguments exit non-zero with a message on stderr") {
   CHECK(missing.exit_code == 3);
   CHECK_THAT(missing.out, ContainsSubstring("/no/such/body") && ContainsSubstring("no such file"));
 
-  auto voxel = run_command(cli() + " info phantom:abc 2>&1");
-  CHECK(voxel.exit_code == 2);
-  CHECK_THAT(voxel.out, ContainsSubstring("'abc' is not a number"));
+  check_refused("info phantom:abc", 2, "'abc' is not a number");
 
-  auto option = run_command(cli() + " info phantom --frobnicate 2>&1");
-  CHECK(option.exit_code == 2);
-  CHECK_THAT(option.out, ContainsSubstring("unknown option '--frobnicate'"));
+  check_refused("info phantom --frobnicate", 2, "unknown option '--frobnicate'");
 
-  auto command = run_command(cli() + " frobnicate 2>&1");
-  CHECK(command.exit_code == 2);
-  CHECK_THAT(command.out, ContainsSubstring("unknown command"));
+  check_refused("frobnicate", 2, "unknown command");
 }
 
 TEST_CASE("convert refuses a non-.vdb output and leaves nothing in an unwritable place") {
@@ -128,12 +132,8 @@ TEST_CASE("landmarks: the kidneys as two pieces in JSON; a bad tissue or pair ex
   CHECK(pieces[0]["centroid_mm"][1].get<double>() * pieces[1]["centroid_mm"][1].get<double>() < 0.0);
   REQUIRE(j["interfaces"].size() == 1);
   CHECK(j["interfaces"][0]["area_mm2"].get<double>() > 0.0);
-  auto bad = run_command(cli() + " landmarks phantom:8 --tissue Kidny 2>&1");
-  CHECK(bad.exit_code == 2);
-  CHECK_THAT(bad.out, ContainsSubstring("--tissue 'Kidny'"));
-  auto pair = run_command(cli() + " landmarks phantom:8 --interface LiverKidney 2>&1");
-  CHECK(pair.exit_code == 2);
-  CHECK_THAT(pair.out, ContainsSubstring("--interface 'LiverKidney'"));
+  check_refused("landmarks phantom:8 --tissue Kidny", 2, "--tissue 'Kidny'");
+  check_refused("landmarks phantom:8 --interface LiverKidney", 2, "--interface 'LiverKidney'");
 }
 
 TEST_CASE("exercise list resolves every shipped view on the phantom; score reports the components; bad input exits non-zero") {
@@ -171,7 +171,5 @@ TEST_CASE("exercise list resolves every shipped view on the phantom; score repor
   auto unknown = run_command(cli() + " exercise score phantom:8 --exercise no_such --at 0,0,0 --beam 1,0,0 --lateral 0,1,0 2>&1");
   CHECK(unknown.exit_code == 3);  // not found, like a missing body
   CHECK_THAT(unknown.out, ContainsSubstring("no exercise 'no_such'"));
-  auto sub = run_command(cli() + " exercise frobnicate 2>&1");
-  CHECK(sub.exit_code == 2);
-  CHECK_THAT(sub.out, ContainsSubstring("unknown subcommand 'frobnicate'"));
+  check_refused("exercise frobnicate", 2, "unknown subcommand 'frobnicate'");
 }
